@@ -1,0 +1,26 @@
+# glint_renderer: the GUI-free core. It includes no GL, GLFW or ImGui header.
+add_library(glint_renderer STATIC
+  accel/bvh.cpp
+  camera/camera.cpp
+  film/film.cpp
+  film/image_io.cpp
+  integrator/path_tracer.cpp
+  material/material.cpp
+  math/glibc_random.cpp
+  math/transform.cpp
+  render/render.cpp
+  render/thread_pool.cpp
+  scene/builtin_scenes.cpp
+  scene/compiled_scene.cpp
+  scene/scene.cpp
+  sceneio/scene_json.cpp
+  texture/image.cpp
+  texture/perlin.cpp
+  texture/texture.cpp
+)
+add_library(glint::renderer ALIAS glint_renderer)
+target_compile_features(glint_renderer PUBLIC cxx_std_20)
+target_include_directories(glint_renderer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(glint_renderer
+  PUBLIC glint::glm glint::threads glint::sanitize
+  PRIVATE glint::stb glint::json glint::warnings)

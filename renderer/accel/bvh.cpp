@@ -1,0 +1,129 @@
+#include "accel/bvh.h"
+
+#include <algorithm>
+#include <cassert>
+
+namespace glint {
+namespace {
+
+constexpr int bin_count = 16;
+constexpr uint32_t max_leaf_items = 4;
+constexpr float traversal_cost = 1.0f;  // relative to one item test
+
+struct BuildItem {
+    Aabb bounds;
+    Vec3 centroid;
+    uint32_t index;
+};
+
+class Builder {
+public:
+    explicit Builder(std::vector<BuildItem>& items) : m_items(items) {}
+
+    uint32_t build(uint32_t begin, uint32_t end, int depth) {
+        uint32_t node_index = static_cast<uint32_t>(m_bvh.nodes.size());
+        m_bvh.nodes.emplace_back();
+        Aabb bounds, centroid_bounds;
+        for (uint32_t i = begin; i < end; ++i) {
+            bounds.expand(m_items[i].bounds);
+            centroid_bounds.expand(m_items[i].centroid);
+        }
+        m_bvh.nodes[node_index].bounds = bounds;
+        uint32_t count = end - begin;
+        if (count <= max_leaf_items) return make_leaf(node_index, begin, end);
+
+        Vec3 extent = centroid_bounds.extent();
+        int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : (extent.y >= extent.z ? 1 : 2);
+        uint32_t mid = begin;
+        // The traversal stack holds 64 entries. Past depth 40 the builder splits at the median, which bounds
+        // the depth by log2 of the item count whatever the input.
+        if (extent[axis] > 0.0f && depth < 40) {
+            // Binned SAH (Wald 2007): sweep bins from both sides, split at the cheapest boundary.
+            Aabb bin_bounds[bin_count];
+            uint32_t bin_items[bin_count] = {};
+            float scale = bin_count / extent[axis];
+            auto bin_of = [&](const BuildItem& it) {
+                int b = static_cast<int>((it.centroid[axis] - centroid_bounds.lower[axis]) * scale);
+                return std::clamp(b, 0, bin_count - 1);
+            };
+            for (uint32_t i = begin; i < end; ++i) {
+                int b = bin_of(m_items[i]);
+                bin_bounds[b].expand(m_items[i].bounds);
+                ++bin_items[b];
+            }
+            float right_area[bin_count];
+            uint32_t right_count[bin_count];
+            Aabb acc;
+            uint32_t n = 0;
+            for (int b = bin_count - 1; b > 0; --b) {
+                acc.expand(bin_bounds[b]);
+                n += bin_items[b];
+                right_area[b] = acc.area();
+                right_count[b] = n;
+            }
+            float best_cost = infinity;
+            int best_split = -1;
+            acc = Aabb{};
+            n = 0;
+            for (int b = 1; b < bin_count; ++b) {
+                acc.expand(bin_bounds[b - 1]);
+                n += bin_items[b - 1];
+                if (n == 0 || right_count[b] == 0) continue;
+                float cost = acc.area() * static_cast<float>(n) + right_area[b] * static_cast<float>(right_count[b]);
+                if (cost < best_cost) {
+                    best_cost = cost;
+                    best_split = b;
+                }
+            }
+            float leaf_cost = bounds.area() * static_cast<float>(count);
+            float split_cost = traversal_cost * bounds.area() + best_cost;
+            if (count <= 4 * max_leaf_items && split_cost >= leaf_cost) return make_leaf(node_index, begin, end);
+            if (best_split >= 0) {
+                auto* split = std::partition(m_items.data() + begin, m_items.data() + end,
+                                             [&](const BuildItem& it) { return bin_of(it) < best_split; });
+                mid = static_cast<uint32_t>(split - m_items.data());
+            }
+        }
+        if (mid == begin || mid == end) {
+            mid = begin + count / 2;
+            std::nth_element(m_items.begin() + begin, m_items.begin() + mid, m_items.begin() + end,
+                             [axis](const BuildItem& a, const BuildItem& b) { return a.centroid[axis] < b.centroid[axis]; });
+        }
+        build(begin, mid, depth + 1);
+        uint32_t second = build(mid, end, depth + 1);
+        m_bvh.nodes[node_index].offset = second;
+        m_bvh.nodes[node_index].axis = static_cast<uint8_t>(axis);
+        return node_index;
+    }
+
+    Bvh take() { return std::move(m_bvh); }
+
+private:
+    uint32_t make_leaf(uint32_t node_index, uint32_t begin, uint32_t end) {
+        BvhNode& node = m_bvh.nodes[node_index];
+        node.offset = static_cast<uint32_t>(m_bvh.items.size());
+        node.count = static_cast<uint16_t>(end - begin);
+        for (uint32_t i = begin; i < end; ++i) m_bvh.items.push_back(m_items[i].index);
+        return node_index;
+    }
+
+    std::vector<BuildItem>& m_items;
+    Bvh m_bvh;
+};
+
+}  // namespace
+
+Bvh build_bvh(std::span<const Aabb> item_bounds) {
+    std::vector<BuildItem> items;
+    items.reserve(item_bounds.size());
+    for (size_t i = 0; i < item_bounds.size(); ++i) {
+        if (item_bounds[i].empty()) continue;
+        items.push_back({item_bounds[i], item_bounds[i].centroid(), static_cast<uint32_t>(i)});
+    }
+    if (items.empty()) return {};
+    Builder builder(items);
+    builder.build(0, static_cast<uint32_t>(items.size()), 0);
+    return builder.take();
+}
+
+}  // namespace glint

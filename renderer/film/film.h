@@ -1,0 +1,62 @@
+#pragma once
+// Per-pixel accumulation of radiance samples: linear RGB sums, a luminance square sum for variance
+// estimates, and counts. Non-finite samples are dropped and counted, never averaged in.
+
+#include "math/math.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace glint {
+
+struct PixelAccum {
+    double sum[3] = {0.0, 0.0, 0.0};
+    double luminance_sq_sum = 0.0;
+    uint32_t count = 0;  ///< finite samples added
+    uint32_t dropped = 0;  ///< NaN or infinite samples rejected
+};
+
+class Film {
+public:
+    Film() = default;
+    Film(int width, int height);
+
+    int width() const { return m_width; }
+    int height() const { return m_height; }
+    void clear();
+
+    /// Adds one radiance sample to pixel (x, y) (row 0 at the top), or counts it as dropped when not finite.
+    void add_sample(int x, int y, Color radiance) {
+        PixelAccum& p = m_pixels[static_cast<size_t>(y) * m_width + x];
+        if (!is_finite(radiance)) {
+            ++p.dropped;
+            return;
+        }
+        p.sum[0] += radiance.r;
+        p.sum[1] += radiance.g;
+        p.sum[2] += radiance.b;
+        double l = luminance(radiance);
+        p.luminance_sq_sum += l * l;
+        ++p.count;
+    }
+
+    const PixelAccum& pixel(int x, int y) const { return m_pixels[static_cast<size_t>(y) * m_width + x]; }
+    /// Mean radiance of a pixel (black before its first sample).
+    Color mean(int x, int y) const;
+    /// Mean radiance of every pixel, row-major from the top, 3 floats a pixel.
+    std::vector<float> linear_rgb() const;
+    uint64_t total_samples() const;
+    uint64_t dropped_samples() const;
+
+private:
+    int m_width = 0;
+    int m_height = 0;
+    std::vector<PixelAccum> m_pixels;
+};
+
+/// The books' display transform: exposure, gamma 2 (square root), clamp to [0, 0.999], times 256, truncated.
+uint8_t tonemap_channel(float linear, float exposure = 1.0f);
+/// 8-bit RGB display pixels of the film's means, row-major from the top.
+std::vector<uint8_t> tonemap_srgb8(const Film& film, float exposure = 1.0f);
+
+}  // namespace glint

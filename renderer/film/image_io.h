@@ -1,0 +1,38 @@
+#pragma once
+// Image files. Every write goes to a temporary file beside the target and is renamed over it only once
+// complete, so a failed write never leaves a truncated image or destroys an existing one.
+
+#include "util/result.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace glint {
+
+enum class ImageFormat { png, pfm };
+
+/// The format a path's extension names (.png or .pfm, any case), or an error naming the path.
+Result<ImageFormat> image_format_of(const std::string& path);
+
+/// Checks, before any long render, that a file can be created at `path` (the folder exists and is writable).
+/// Leaves nothing behind.
+Status check_writable(const std::string& path);
+
+/// Writes `bytes` to `path` atomically (temporary file, flush, rename).
+Status write_file_atomic(const std::string& path, const std::vector<uint8_t>& bytes);
+
+/// 8-bit RGB, row-major from the top.
+Status save_png(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb8);
+/// Linear float RGB, row-major from the top; written as standard little-endian PFM (scale -1, rows bottom up).
+Status save_pfm(const std::string& path, int width, int height, const std::vector<float>& rgb);
+
+struct FloatImage {
+    int width = 0;
+    int height = 0;
+    std::vector<float> rgb;  ///< row-major from the top
+};
+/// Reads a 3-channel PFM of either byte order.
+Result<FloatImage> load_pfm(const std::string& path);
+
+}  // namespace glint

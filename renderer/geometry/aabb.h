@@ -1,0 +1,57 @@
+#pragma once
+
+#include "geometry/ray.h"
+
+#include <algorithm>
+
+namespace glint {
+
+/// Axis-aligned bounding box; empty when lower > upper on any axis.
+struct Aabb {
+    Vec3 lower{infinity};
+    Vec3 upper{-infinity};
+
+    static Aabb of_point(Vec3 p) { return {p, p}; }
+    bool empty() const { return lower.x > upper.x || lower.y > upper.y || lower.z > upper.z; }
+    void expand(Vec3 p) {
+        lower = glm::min(lower, p);
+        upper = glm::max(upper, p);
+    }
+    void expand(const Aabb& b) {
+        lower = glm::min(lower, b.lower);
+        upper = glm::max(upper, b.upper);
+    }
+    Vec3 extent() const { return upper - lower; }
+    Vec3 centroid() const { return 0.5f * (lower + upper); }
+    /// Surface area (0 for an empty box).
+    float area() const {
+        if (empty()) return 0.0f;
+        Vec3 e = extent();
+        return 2.0f * (e.x * e.y + e.y * e.z + e.z * e.x);
+    }
+    /// Grows the box by a relative and absolute margin, to cover rounding in the shapes' own tests.
+    Aabb padded(float absolute) const {
+        Vec3 pad = Vec3(absolute) + 1e-6f * glm::max(glm::abs(lower), glm::abs(upper));
+        return {lower - pad, upper + pad};
+    }
+};
+
+inline Aabb merge(Aabb a, const Aabb& b) {
+    a.expand(b);
+    return a;
+}
+
+/// Slab test of a ray (given its reciprocal direction) against a box over (t_min, t_max).
+/// Returns the entry distance, or +infinity when the ray misses.
+inline float intersect_aabb(const Aabb& box, Vec3 origin, Vec3 inv_dir, float t_min, float t_max) {
+    Vec3 t0 = (box.lower - origin) * inv_dir;
+    Vec3 t1 = (box.upper - origin) * inv_dir;
+    Vec3 tn = glm::min(t0, t1), tf = glm::max(t0, t1);
+    // fmax/fmin drop the NaN that 0 * inf gives for a ray lying in a slab's plane.
+    float enter = std::fmax(std::fmax(tn.x, tn.y), std::fmax(tn.z, t_min));
+    float exit = std::fmin(std::fmin(tf.x, tf.y), std::fmin(tf.z, t_max));
+    // Conservative rounding (Ize 2013): widen the exit by 2 ulps' worth.
+    return enter <= exit * 1.00000024f ? enter : infinity;
+}
+
+}  // namespace glint

@@ -1,0 +1,73 @@
+#pragma once
+
+#include "geometry/aabb.h"
+
+namespace glint {
+
+/// A sphere whose centre moves linearly with shutter time: centre(time) = center + time * motion.
+struct Sphere {
+    Vec3 center{0.0f};
+    Vec3 motion{0.0f};
+    float radius = 1.0f;
+
+    Vec3 center_at(float time) const { return center + time * motion; }
+};
+
+/// Bounds of the sphere over shutter times [time0, time1].
+inline Aabb sphere_bounds(const Sphere& s, float time0, float time1) {
+    Vec3 r(std::fabs(s.radius));
+    Aabb b{s.center_at(time0) - r, s.center_at(time0) + r};
+    b.expand(Aabb{s.center_at(time1) - r, s.center_at(time1) + r});
+    return b;
+}
+
+/// Both distances where the ray's line meets the sphere, t_near <= t_far (either may be negative).
+/// Uses the form of Haines et al., "Precision improvements for ray/sphere intersection" (Ray Tracing Gems
+/// ch. 7), which keeps the discriminant accurate for small spheres far from the origin.
+inline bool sphere_line_interval(const Sphere& s, const Ray& ray, float* t_near, float* t_far) {
+    Vec3 f = ray.origin - s.center_at(ray.time);
+    Vec3 d = ray.direction;
+    float a = dot(d, d);
+    float b = dot(f, d);  // half of the usual b
+    float c = dot(f, f) - s.radius * s.radius;
+    Vec3 l = f - (b / a) * d;
+    float disc = a * (s.radius * s.radius - dot(l, l));
+    if (!(disc >= 0.0f)) return false;
+    float q = -(b + std::copysign(std::sqrt(disc), b));
+    float t0, t1;
+    if (q == 0.0f) {
+        t0 = t1 = 0.0f;  // tangent ray starting on the sphere
+    } else {
+        t0 = c / q;
+        t1 = q / a;
+    }
+    if (t0 > t1) std::swap(t0, t1);
+    *t_near = t0;
+    *t_far = t1;
+    return true;
+}
+
+/// Nearest distance in (t_min, t_max) where the ray meets the sphere's surface.
+inline bool intersect_sphere(const Sphere& s, const Ray& ray, float t_min, float t_max, float* t) {
+    float t0, t1;
+    if (!sphere_line_interval(s, ray, &t0, &t1)) return false;
+    if (t0 > t_min && t0 < t_max) {
+        *t = t0;
+        return true;
+    }
+    if (t1 > t_min && t1 < t_max) {
+        *t = t1;
+        return true;
+    }
+    return false;
+}
+
+/// Texture coordinates of a point on the unit sphere given by its outward unit normal: u from the angle about
+/// +y starting at -x, v from the south pole (the books' convention).
+inline Vec2 sphere_uv(Vec3 n) {
+    float theta = std::acos(std::fmin(1.0f, std::fmax(-1.0f, -n.y)));
+    float phi = std::atan2(-n.z, n.x) + pi;
+    return Vec2(phi / (2.0f * pi), theta / pi);
+}
+
+}  // namespace glint

@@ -1,0 +1,82 @@
+#pragma once
+// Glint's vocabulary for vectors and small geometric helpers. GLM stays behind this header.
+
+#include <glm/geometric.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+namespace glint {
+
+using Vec2 = glm::vec2;
+using Vec3 = glm::vec3;
+using Mat3 = glm::mat3;
+/// Linear RGB radiance or reflectance.
+using Color = glm::vec3;
+
+inline constexpr float pi = 3.14159265358979323846f;
+inline constexpr float inv_pi = 1.0f / pi;
+inline constexpr float infinity = std::numeric_limits<float>::infinity();
+
+using glm::cross;
+using glm::dot;
+using glm::length;
+using glm::normalize;
+
+inline float length_squared(Vec3 v) { return dot(v, v); }
+inline float max_component(Vec3 v) { return std::fmax(v.x, std::fmax(v.y, v.z)); }
+inline float min_component(Vec3 v) { return std::fmin(v.x, std::fmin(v.y, v.z)); }
+inline float radians(float degrees) { return degrees * (pi / 180.0f); }
+inline bool is_finite(Vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+/// Rec. 709 luminance of a linear RGB colour.
+inline float luminance(Color c) { return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b; }
+
+/// Unit vector along v, or `fallback` when v has (near) zero length.
+inline Vec3 safe_normalize(Vec3 v, Vec3 fallback = Vec3(0, 0, 1)) {
+    float l2 = length_squared(v);
+    return l2 > 1e-30f ? v / std::sqrt(l2) : fallback;
+}
+
+/// Mirror direction of `d` about the unit normal `n`; `d` points towards the surface and so does not the result.
+inline Vec3 reflect(Vec3 d, Vec3 n) { return d - 2.0f * dot(d, n) * n; }
+
+/// Refracts the unit direction `d` (pointing towards the surface) through the unit normal `n` (on d's side,
+/// dot(d, n) <= 0) with relative index `eta` = eta_incident / eta_transmitted. Returns false under total
+/// internal reflection, leaving `out` untouched.
+inline bool refract(Vec3 d, Vec3 n, float eta, Vec3* out) {
+    float cos_i = std::fmin(-dot(d, n), 1.0f);
+    float sin2_t = eta * eta * (1.0f - cos_i * cos_i);
+    if (sin2_t > 1.0f) return false;
+    float cos_t = std::sqrt(1.0f - sin2_t);
+    *out = eta * d + (eta * cos_i - cos_t) * n;
+    return true;
+}
+
+/// Schlick's approximation of Fresnel reflectance for the cosine of the incident angle and relative index `eta`.
+inline float schlick_reflectance(float cos_i, float eta) {
+    float r0 = (1.0f - eta) / (1.0f + eta);
+    r0 *= r0;
+    float m = 1.0f - cos_i;
+    return r0 + (1.0f - r0) * (m * m) * (m * m) * m;
+}
+
+/// An orthonormal basis around a unit vector `n` (Duff et al. 2017, "Building an orthonormal basis, revisited").
+struct Frame {
+    Vec3 s, t, n;
+    static Frame from_normal(Vec3 n) {
+        float sign = std::copysign(1.0f, n.z);
+        float a = -1.0f / (sign + n.z);
+        float b = n.x * n.y * a;
+        return {Vec3(1.0f + sign * n.x * n.x * a, sign * b, -sign * n.x), Vec3(b, sign + n.y * n.y * a, -n.y), n};
+    }
+    /// Local coordinates of a world vector.
+    Vec3 to_local(Vec3 v) const { return Vec3(dot(v, s), dot(v, t), dot(v, n)); }
+    /// World vector from local coordinates.
+    Vec3 from_local(Vec3 v) const { return v.x * s + v.y * t + v.z * n; }
+};
+
+}  // namespace glint

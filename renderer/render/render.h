@@ -1,0 +1,50 @@
+#pragma once
+// The progressive rendering API that the command line, the viewer, tests and benchmarks share: settings, a
+// state that accumulates samples, a pass that adds samples, a reset, and a resolve to display pixels.
+// A change in the UI means: cancel the pass, change, reset, start again.
+
+#include "camera/camera.h"
+#include "film/film.h"
+#include "render/thread_pool.h"
+#include "scene/compiled_scene.h"
+
+#include <atomic>
+#include <functional>
+
+namespace glint {
+
+struct RenderSettings {
+    int width = 400;
+    int height = 225;
+    int samples_per_pixel = 100;  ///< target for a whole render
+    int max_depth = 50;  ///< path segments per sample
+    uint64_t seed = 0;  ///< every random decision derives from (seed, pixel, sample index)
+};
+
+/// Accumulated samples of one image: `samples` per pixel so far, all pixels alike after a completed pass.
+struct RenderState {
+    Film film;
+    int samples = 0;
+};
+
+RenderState make_render_state(const RenderSettings& settings);
+/// Discards every sample.
+void reset(RenderState& state);
+
+/// Controls for one pass. `cancel` is polled between tiles; `progress` receives the fraction of the pass
+/// done, from whichever thread finished a tile, one call at a time.
+struct PassControl {
+    const std::atomic<bool>* cancel = nullptr;
+    std::function<void(double fraction)> progress;
+};
+
+/// Adds samples [state.samples, state.samples + count) to every pixel, in tiles over the pool's threads.
+/// Each pixel's samples are added in index order by one thread, so the result is the same for any thread
+/// count or pass split. Returns false when cancelled, in which case the state is part-updated: reset it.
+bool render_pass(ThreadPool& pool, const CompiledScene& scene, const Camera& camera, const RenderSettings& settings,
+                 RenderState& state, int count, const PassControl& control = {});
+
+/// Display pixels (8-bit RGB, the books' gamma-2 tone map) of the state's current means.
+std::vector<uint8_t> resolve_display(const RenderState& state, float exposure = 1.0f);
+
+}  // namespace glint

@@ -1,0 +1,476 @@
+#include "scene/compiled_scene.h"
+
+#include "math/rng.h"
+
+#include <map>
+#include <tuple>
+
+namespace glint {
+namespace {
+
+/// Both distances where the ray's line crosses the box's slabs, t_near <= t_far.
+bool box_line_interval(const Aabb& box, const Ray& ray, float* t_near, float* t_far) {
+    Vec3 inv = 1.0f / ray.direction;
+    Vec3 t0 = (box.lower - ray.origin) * inv, t1 = (box.upper - ray.origin) * inv;
+    Vec3 tn = glm::min(t0, t1), tf = glm::max(t0, t1);
+    float enter = std::fmax(tn.x, std::fmax(tn.y, tn.z));
+    float exit = std::fmin(tf.x, std::fmin(tf.y, tf.z));
+    if (!(enter <= exit)) return false;
+    *t_near = enter;
+    *t_far = exit;
+    return true;
+}
+
+/// The books' constant medium: a free-flight distance -ln(1 - U) / density from where the ray enters the
+/// boundary (or from t_min when it starts inside), a hit when that falls before the exit. U is hashed from
+/// the ray's key and the primitive's identity, so the test is a pure function of its inputs and two media
+/// along one ray draw independent flights.
+bool intersect_medium(float t_enter, float t_exit, float density, uint32_t identity, const Ray& ray,
+                      float world_length, float t_min, float t_max, float* t) {
+    t_enter = std::fmax(t_enter, t_min);
+    t_exit = std::fmin(t_exit, t_max);
+    if (!(t_enter < t_exit)) return false;
+    float u = unit_float(hash32(ray.key, identity));
+    float flight = -std::log1p(-u) / density;
+    float inside = (t_exit - t_enter) * world_length;
+    if (!(flight < inside)) return false;
+    *t = t_enter + flight / world_length;
+    return *t > t_min && *t < t_max;
+}
+
+bool intersect_prim(const Blas& blas, uint32_t prim_index, uint32_t instance, const Ray& ray, float world_length,
+                    float t_min, float t_max, float* t, Vec2* uv) {
+    const Primitive& prim = blas.prims[prim_index];
+    switch (prim.type) {
+        case PrimType::sphere: return intersect_sphere(blas.spheres[prim.index], ray, t_min, t_max, t);
+        case PrimType::quad: return intersect_quad(blas.quads[prim.index], ray, t_min, t_max, t, uv);
+        case PrimType::medium_sphere: {
+            float t0, t1;
+            if (!sphere_line_interval(blas.spheres[prim.index], ray, &t0, &t1)) return false;
+            return intersect_medium(t0, t1, prim.density, instance * 0x9e3779b9u + prim_index, ray, world_length,
+                                    t_min, t_max, t);
+        }
+        case PrimType::medium_box: {
+            float t0, t1;
+            if (!box_line_interval(blas.boxes[prim.index], ray, &t0, &t1)) return false;
+            return intersect_medium(t0, t1, prim.density, instance * 0x9e3779b9u + prim_index, ray, world_length,
+                                    t_min, t_max, t);
+        }
+    }
+    return false;
+}
+
+Ray to_object(const InstancePrim& inst, const Ray& ray) {
+    if (inst.identity) return ray;
+    Ray r = ray;
+    r.origin = inst.object_from_world.point(ray.origin);
+    r.direction = inst.object_from_world.vector(ray.direction);
+    return r;
+}
+
+bool intersect_planes(const std::vector<PlanePrim>& planes, const Ray& ray, float t_min, float& t_max, Hit* hit) {
+    bool any = false;
+    for (uint32_t i = 0; i < planes.size(); ++i) {
+        float t;
+        if (intersect_plane(planes[i].plane, ray, t_min, t_max, &t)) {
+            t_max = t;
+            *hit = {t, plane_hit, i, Vec2(0.0f)};
+            any = true;
+        }
+    }
+    return any;
+}
+
+}  // namespace
+
+bool CompiledScene::intersect(const Ray& ray, float t_min, float t_max, Hit* hit) const {
+    // Unbounded planes first: a plane hit shortens t_max before the BVH is entered.
+    bool any = intersect_planes(planes, ray, t_min, t_max, hit);
+    float world_length = length(ray.direction);
+    any |= traverse_bvh(tlas, ray, t_min, t_max, [&](uint32_t inst_index, float& tmax) {
+        const InstancePrim& inst = instances[inst_index];
+        const Blas& blas = blases[inst.blas];
+        Ray r = to_object(inst, ray);
+        return traverse_bvh(blas.bvh, r, t_min, tmax, [&](uint32_t prim_index, float& tmax2) {
+            float t;
+            Vec2 uv(0.0f);
+            if (!intersect_prim(blas, prim_index, inst_index, r, world_length, t_min, tmax2, &t, &uv)) return false;
+            tmax2 = t;
+            *hit = {t, inst_index, prim_index, uv};
+            return true;
+        });
+    });
+    return any;
+}
+
+bool CompiledScene::intersect_brute_force(const Ray& ray, float t_min, float t_max, Hit* hit) const {
+    bool any = intersect_planes(planes, ray, t_min, t_max, hit);
+    float world_length = length(ray.direction);
+    for (uint32_t i = 0; i < instances.size(); ++i) {
+        const Blas& blas = blases[instances[i].blas];
+        Ray r = to_object(instances[i], ray);
+        for (uint32_t p = 0; p < blas.prims.size(); ++p) {
+            float t;
+            Vec2 uv(0.0f);
+            if (intersect_prim(blas, p, i, r, world_length, t_min, t_max, &t, &uv)) {
+                t_max = t;
+                *hit = {t, i, p, uv};
+                any = true;
+            }
+        }
+    }
+    return any;
+}
+
+bool CompiledScene::is_medium_hit(const Hit& hit) const {
+    if (hit.instance == plane_hit) return false;
+    PrimType type = blases[instances[hit.instance].blas].prims[hit.prim].type;
+    return type == PrimType::medium_sphere || type == PrimType::medium_box;
+}
+
+ShadingPoint CompiledScene::shading_point(const Ray& ray, const Hit& hit, uint32_t* material) const {
+    ShadingPoint sp;
+    sp.p = ray.at(hit.t);
+    Vec3 n_world;
+    if (hit.instance == plane_hit) {
+        const PlanePrim& plane = planes[hit.prim];
+        *material = plane.material;
+        Vec3 offset = sp.p - plane.plane.point;
+        Vec2 coords(dot(offset, plane.tangent), dot(offset, plane.bitangent));
+        sp.uv = coords - glm::floor(coords);
+        n_world = plane.plane.normal;
+    } else {
+        const InstancePrim& inst = instances[hit.instance];
+        const Blas& blas = blases[inst.blas];
+        const Primitive& prim = blas.prims[hit.prim];
+        *material = prim.material;
+        Vec3 n_object;
+        switch (prim.type) {
+            case PrimType::sphere: {
+                const Sphere& s = blas.spheres[prim.index];
+                Ray r = to_object(inst, ray);
+                n_object = (r.at(hit.t) - s.center_at(ray.time)) / s.radius;
+                sp.uv = sphere_uv(n_object);
+                break;
+            }
+            case PrimType::quad:
+                n_object = blas.quads[prim.index].normal;
+                sp.uv = hit.uv;
+                break;
+            case PrimType::medium_sphere:
+            case PrimType::medium_box:
+                // Inside a medium there is no surface: the phase function ignores the normal.
+                sp.n = Vec3(1.0f, 0.0f, 0.0f);
+                sp.front_face = true;
+                return sp;
+        }
+        n_world = inst.identity ? n_object : safe_normalize(inst.world_from_object.normal(n_object));
+    }
+    sp.front_face = dot(ray.direction, n_world) < 0.0f;
+    sp.n = sp.front_face ? n_world : -n_world;
+    return sp;
+}
+
+Color CompiledScene::eval_background(Vec3 direction) const {
+    if (background.kind == Background::Kind::solid) return background.color;
+    // The books' sky: white at the horizon blending to light blue overhead.
+    float a = 0.5f * (safe_normalize(direction).y + 1.0f);
+    return (1.0f - a) * Color(1.0f) + a * Color(0.5f, 0.7f, 1.0f);
+}
+
+size_t CompiledScene::primitive_count() const {
+    size_t n = planes.size();
+    for (const InstancePrim& inst : instances) n += blases[inst.blas].prims.size();
+    return n;
+}
+
+Aabb primitive_bounds(const Blas& blas, const Primitive& prim, float time0, float time1) {
+    switch (prim.type) {
+        case PrimType::sphere:
+        case PrimType::medium_sphere: return sphere_bounds(blas.spheres[prim.index], time0, time1).padded(0.0f);
+        case PrimType::quad: {
+            const QuadPrim& q = blas.quads[prim.index];
+            return quad_bounds(Quad{q.q, q.u, q.v});
+        }
+        case PrimType::medium_box: return blas.boxes[prim.index].padded(0.0f);
+    }
+    return {};
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Compilation
+
+namespace {
+
+bool finite(Vec3 v) { return is_finite(v); }
+bool finite(float f) { return std::isfinite(f); }
+
+class Compiler {
+public:
+    explicit Compiler(const Scene& scene) : m_scene(scene) {}
+
+    Result<CompiledScene> run() {
+        const Scene& s = m_scene;
+        if (s.groups.empty()) return Error{"scene has no root group"};
+        if (!check_camera()) return Error{m_error};
+        m_time0 = std::fmin(0.0f, s.camera.shutter_open);
+        m_time1 = std::fmax(1.0f, s.camera.shutter_close);
+        if (!compile_textures() || !compile_materials()) return Error{m_error};
+        m_out.background = s.background;
+        if (s.background.kind == Background::Kind::solid && !(finite(s.background.color) && min_component(s.background.color) >= 0.0f))
+            return Error{"background: colour must be finite and non-negative"};
+        m_blas_of_group.assign(s.groups.size(), -1);
+        m_visiting.assign(s.groups.size(), false);
+        if (!visit(0, Transform::identity(), 0)) return Error{m_error};
+
+        std::vector<Aabb> instance_bounds;
+        for (const InstancePrim& inst : m_out.instances) {
+            Aabb ob = m_out.blases[inst.blas].bvh.bounds();
+            Aabb wb;
+            for (int c = 0; c < 8; ++c) {
+                Vec3 corner((c & 1) ? ob.upper.x : ob.lower.x, (c & 2) ? ob.upper.y : ob.lower.y,
+                            (c & 4) ? ob.upper.z : ob.lower.z);
+                wb.expand(inst.world_from_object.point(corner));
+            }
+            instance_bounds.push_back(inst.identity ? ob : wb.padded(0.0f));
+            m_out.features.transformed_instances |= !inst.identity;
+        }
+        m_out.tlas = build_bvh(instance_bounds);
+        m_out.features.planes = !m_out.planes.empty();
+        return std::move(m_out);
+    }
+
+private:
+    bool fail(std::string message) {
+        m_error = std::move(message);
+        return false;
+    }
+
+    bool check_camera() {
+        const CameraDesc& c = m_scene.camera;
+        if (!finite(c.look_from) || !finite(c.look_at) || !finite(c.up)) return fail("camera: positions must be finite");
+        if (length_squared(c.look_from - c.look_at) == 0.0f) return fail("camera: look_from equals look_at");
+        if (length_squared(cross(c.up, c.look_from - c.look_at)) == 0.0f)
+            return fail("camera: up is parallel to the viewing direction");
+        if (!(c.vfov > 0.0f && c.vfov < 180.0f)) return fail("camera: vfov must be in (0, 180) degrees");
+        if (!(c.defocus_angle >= 0.0f && c.defocus_angle < 180.0f))
+            return fail("camera: defocus_angle must be in [0, 180) degrees");
+        if (!(c.focus_distance > 0.0f && finite(c.focus_distance))) return fail("camera: focus_distance must be positive");
+        if (!(finite(c.shutter_open) && finite(c.shutter_close) && c.shutter_close >= c.shutter_open))
+            return fail("camera: shutter times must be finite with close >= open");
+        return true;
+    }
+
+    bool compile_textures() {
+        std::map<std::string, uint32_t> image_of_path;
+        std::map<std::pair<uint32_t, uint32_t>, uint32_t> table_of_stream;
+        for (size_t i = 0; i < m_scene.textures.size(); ++i) {
+            const TextureDesc& desc = m_scene.textures[i];
+            Texture t = desc.params;
+            std::string where = "texture " + std::to_string(i) + (desc.name.empty() ? "" : " '" + desc.name + "'");
+            switch (t.type) {
+                case TextureType::solid:
+                    if (!finite(t.color)) return fail(where + ": colour must be finite");
+                    break;
+                case TextureType::checker:
+                    if (!(t.scale > 0.0f && finite(t.scale))) return fail(where + ": checker scale must be positive");
+                    if (!finite(t.even) || !finite(t.odd)) return fail(where + ": checker colours must be finite");
+                    break;
+                case TextureType::image: {
+                    auto it = image_of_path.find(desc.image_path);
+                    if (it == image_of_path.end()) {
+                        Result<Image> image = load_image(desc.image_path);
+                        if (!image) {
+                            m_out.warnings.push_back(where + ": " + image.error() + "; using a magenta checker instead");
+                            m_out.images.push_back(make_missing_texture_image());
+                        } else {
+                            m_out.images.push_back(std::move(image).value());
+                        }
+                        it = image_of_path.emplace(desc.image_path, static_cast<uint32_t>(m_out.images.size() - 1)).first;
+                    }
+                    t.image = it->second;
+                    m_out.features.image_textures = true;
+                    break;
+                }
+                case TextureType::noise: {
+                    if (!(t.scale > 0.0f && finite(t.scale))) return fail(where + ": noise scale must be positive");
+                    auto key = std::make_pair(desc.noise_seed, desc.noise_skip);
+                    auto it = table_of_stream.find(key);
+                    if (it == table_of_stream.end()) {
+                        GlibcRandom random(desc.noise_seed);
+                        for (uint32_t k = 0; k < desc.noise_skip; ++k) random.next();
+                        m_out.perlin_tables.push_back(make_perlin_table(random));
+                        it = table_of_stream.emplace(key, static_cast<uint32_t>(m_out.perlin_tables.size() - 1)).first;
+                    }
+                    t.perlin = it->second;
+                    m_out.features.noise_textures = true;
+                    break;
+                }
+            }
+            m_out.textures.push_back(t);
+        }
+        return true;
+    }
+
+    bool compile_materials() {
+        for (size_t i = 0; i < m_scene.materials.size(); ++i) {
+            const Material& m = m_scene.materials[i].params;
+            const std::string& name = m_scene.materials[i].name;
+            std::string where = "material " + std::to_string(i) + (name.empty() ? "" : " '" + name + "'");
+            if (m.texture >= m_scene.textures.size()) return fail(where + ": texture index " + std::to_string(m.texture) + " out of range");
+            if (m.type == MaterialType::metal && !(m.fuzz >= 0.0f && finite(m.fuzz))) return fail(where + ": fuzz must be >= 0");
+            if (m.type == MaterialType::dielectric && !(m.eta > 0.0f && finite(m.eta)))
+                return fail(where + ": refractive index must be positive");
+            if (m.type == MaterialType::diffuse_light) m_out.features.emission = true;
+            m_out.materials.push_back(m);
+        }
+        return true;
+    }
+
+    bool check_object(const Object& object, const std::string& where) {
+        if (object.material >= m_scene.materials.size())
+            return fail(where + ": material index " + std::to_string(object.material) + " out of range");
+        if (!(object.density >= 0.0f && finite(object.density))) return fail(where + ": density must be finite and >= 0");
+        bool medium = object.density > 0.0f;
+        return std::visit(
+            [&](const auto& shape) -> bool {
+                using T = std::decay_t<decltype(shape)>;
+                if constexpr (std::is_same_v<T, SphereShape>) {
+                    if (!finite(shape.center) || (shape.center1 && !finite(*shape.center1)))
+                        return fail(where + ": sphere centre must be finite");
+                    if (!(shape.radius > 0.0f && finite(shape.radius))) return fail(where + ": sphere radius must be positive");
+                } else if constexpr (std::is_same_v<T, Quad>) {
+                    if (!finite(shape.q) || !finite(shape.u) || !finite(shape.v)) return fail(where + ": quad vectors must be finite");
+                    if (length_squared(cross(shape.u, shape.v)) == 0.0f) return fail(where + ": quad is degenerate (u parallel to v)");
+                    if (medium) return fail(where + ": a medium needs a closed convex boundary (sphere or box), not a quad");
+                } else if constexpr (std::is_same_v<T, BoxShape>) {
+                    if (!finite(shape.min) || !finite(shape.max)) return fail(where + ": box corners must be finite");
+                    if (!(shape.max.x > shape.min.x && shape.max.y > shape.min.y && shape.max.z > shape.min.z))
+                        return fail(where + ": box max must exceed min on every axis");
+                } else {
+                    if (!finite(shape.point) || !finite(shape.normal) || length_squared(shape.normal) == 0.0f)
+                        return fail(where + ": plane needs a finite point and a non-zero normal");
+                    if (medium) return fail(where + ": a medium needs a closed convex boundary (sphere or box), not a plane");
+                }
+                return true;
+            },
+            object.shape);
+    }
+
+    void add_prim(Blas& blas, PrimType type, uint32_t index, const Object& object) {
+        blas.prims.push_back({type, object.material, index, object.density});
+    }
+
+    /// Compiles one group's own objects into a BLAS (once per group) and places it; recurses into instances.
+    bool visit(uint32_t group_index, const Transform& world_from_group, int depth) {
+        const Group& group = m_scene.groups[group_index];
+        std::string group_where = "group '" + group.name + "'";
+        if (m_visiting[group_index]) return fail(group_where + " instances itself");
+        if (depth > 32) return fail(group_where + ": instances nest deeper than 32 levels");
+        m_visiting[group_index] = true;
+
+        bool has_bounded = false;
+        for (size_t i = 0; i < group.objects.size(); ++i) {
+            const Object& object = group.objects[i];
+            std::string where = group_where + " object " + std::to_string(i);
+            if (!check_object(object, where)) return false;
+            if (const Plane* plane = std::get_if<Plane>(&object.shape)) {
+                PlanePrim p;
+                p.plane.point = world_from_group.point(plane->point);
+                p.plane.normal = safe_normalize(world_from_group.normal(plane->normal));
+                Frame frame = Frame::from_normal(p.plane.normal);
+                p.tangent = frame.s;
+                p.bitangent = frame.t;
+                p.material = object.material;
+                m_out.planes.push_back(p);
+            } else {
+                has_bounded = true;
+            }
+            if (object.density > 0.0f) m_out.features.media = true;
+        }
+
+        if (has_bounded) {
+            if (m_blas_of_group[group_index] < 0) {
+                m_blas_of_group[group_index] = static_cast<int>(m_out.blases.size());
+                m_out.blases.push_back(build_blas(group));
+            }
+            InstancePrim inst;
+            inst.world_from_object = world_from_group;
+            inst.object_from_world = world_from_group.inverse();
+            inst.blas = static_cast<uint32_t>(m_blas_of_group[group_index]);
+            inst.identity = world_from_group.is_identity();
+            m_out.instances.push_back(inst);
+        }
+
+        for (size_t i = 0; i < group.instances.size(); ++i) {
+            const Instance& instance = group.instances[i];
+            if (instance.group >= m_scene.groups.size())
+                return fail(group_where + " instance " + std::to_string(i) + ": group index out of range");
+            for (const TransformStep& step : instance.transform) {
+                bool ok = finite(step.vector) && finite(step.degrees);
+                if (step.kind == TransformStep::Kind::rotate) ok = ok && length_squared(step.vector) > 0.0f;
+                if (step.kind == TransformStep::Kind::scale) ok = ok && step.vector.x != 0.0f && step.vector.y != 0.0f && step.vector.z != 0.0f;
+                if (!ok) return fail(group_where + " instance " + std::to_string(i) + ": transform step is not finite or is singular");
+            }
+            Transform child = then(make_transform(instance.transform), world_from_group);
+            if (!visit(instance.group, child, depth + 1)) return false;
+        }
+        m_visiting[group_index] = false;
+        return true;
+    }
+
+    Blas build_blas(const Group& group) {
+        Blas blas;
+        for (const Object& object : group.objects) {
+            bool medium = object.density > 0.0f;
+            if (const auto* s = std::get_if<SphereShape>(&object.shape)) {
+                Sphere sphere{s->center, s->center1 ? *s->center1 - s->center : Vec3(0.0f), s->radius};
+                if (sphere.motion != Vec3(0.0f)) m_out.features.motion = true;
+                add_prim(blas, medium ? PrimType::medium_sphere : PrimType::sphere,
+                         static_cast<uint32_t>(blas.spheres.size()), object);
+                blas.spheres.push_back(sphere);
+            } else if (const auto* q = std::get_if<Quad>(&object.shape)) {
+                add_prim(blas, PrimType::quad, static_cast<uint32_t>(blas.quads.size()), object);
+                blas.quads.push_back(QuadPrim::make(*q));
+            } else if (const auto* b = std::get_if<BoxShape>(&object.shape)) {
+                if (medium) {
+                    add_prim(blas, PrimType::medium_box, static_cast<uint32_t>(blas.boxes.size()), object);
+                    blas.boxes.push_back(Aabb{b->min, b->max});
+                } else {
+                    for (const Quad& face : box_faces(*b)) {
+                        add_prim(blas, PrimType::quad, static_cast<uint32_t>(blas.quads.size()), object);
+                        blas.quads.push_back(QuadPrim::make(face));
+                    }
+                }
+            }
+        }
+        std::vector<Aabb> bounds;
+        bounds.reserve(blas.prims.size());
+        for (const Primitive& prim : blas.prims) bounds.push_back(primitive_bounds(blas, prim, m_time0, m_time1));
+        blas.bvh = build_bvh(bounds);
+        return blas;
+    }
+
+    static std::array<Quad, 6> box_faces(const BoxShape& b) {
+        Vec3 dx(b.max.x - b.min.x, 0, 0), dy(0, b.max.y - b.min.y, 0), dz(0, 0, b.max.z - b.min.z);
+        return {Quad{Vec3(b.min.x, b.min.y, b.max.z), dx, dy},   // front (+z)
+                Quad{Vec3(b.max.x, b.min.y, b.max.z), -dz, dy},  // right (+x)
+                Quad{Vec3(b.max.x, b.min.y, b.min.z), -dx, dy},  // back (-z)
+                Quad{Vec3(b.min.x, b.min.y, b.min.z), dz, dy},   // left (-x)
+                Quad{Vec3(b.min.x, b.max.y, b.max.z), dx, -dz},  // top (+y)
+                Quad{Vec3(b.min.x, b.min.y, b.min.z), dx, dz}};  // bottom (-y)
+    }
+
+    const Scene& m_scene;
+    CompiledScene m_out;
+    std::string m_error;
+    std::vector<int> m_blas_of_group;
+    std::vector<bool> m_visiting;
+    float m_time0 = 0.0f, m_time1 = 1.0f;
+};
+
+}  // namespace
+
+Result<CompiledScene> compile_scene(const Scene& scene) { return Compiler(scene).run(); }
+
+}  // namespace glint

@@ -1,0 +1,110 @@
+#pragma once
+// The flat, render-side form of a scene: one BVH (a BLAS) per group of bounded objects, instances of them
+// with their transforms under a top-level BVH (the TLAS), and unbounded planes beside it. Built once by
+// compile_scene(); immutable while rendering except for the material and texture tables, which an edit may
+// change in place without touching geometry.
+
+#include "accel/bvh.h"
+#include "geometry/plane.h"
+#include "geometry/quad.h"
+#include "geometry/sphere.h"
+#include "material/material.h"
+#include "math/transform.h"
+#include "scene/scene.h"
+#include "texture/texture.h"
+#include "util/result.h"
+
+#include <string>
+#include <vector>
+
+namespace glint {
+
+enum class PrimType : uint8_t { sphere, quad, medium_sphere, medium_box };
+
+struct Primitive {
+    PrimType type = PrimType::sphere;
+    uint32_t material = 0;
+    uint32_t index = 0;  ///< into the BLAS's spheres, quads or boxes, by type
+    float density = 0.0f;  ///< media: extinction per world unit of length
+};
+
+/// The primitives of one group in the group's own (object) space, under their BVH.
+struct Blas {
+    std::vector<Primitive> prims;
+    std::vector<Sphere> spheres;
+    std::vector<QuadPrim> quads;
+    std::vector<Aabb> boxes;
+    Bvh bvh;
+};
+
+struct InstancePrim {
+    Transform world_from_object;
+    Transform object_from_world;
+    uint32_t blas = 0;
+    bool identity = true;
+};
+
+struct PlanePrim {
+    Plane plane;  ///< world space, unit normal
+    Vec3 tangent, bitangent;  ///< unit, spanning the plane; texture uv are coordinates along them
+    uint32_t material = 0;
+};
+
+/// What a scene uses, so that the core can skip whatever it does not need.
+struct SceneFeatures {
+    bool motion = false;
+    bool media = false;
+    bool emission = false;
+    bool transformed_instances = false;
+    bool planes = false;
+    bool image_textures = false;
+    bool noise_textures = false;
+};
+
+/// The minimal record of the closest hit; full shading data is computed once, for it, by shading_point().
+struct Hit {
+    float t = infinity;
+    uint32_t instance = 0;  ///< index into instances, or plane_hit for an unbounded plane
+    uint32_t prim = 0;  ///< index into that instance's BLAS prims, or into planes
+    Vec2 uv{0.0f};
+};
+inline constexpr uint32_t plane_hit = ~0u;
+
+class CompiledScene {
+public:
+    std::vector<Blas> blases;
+    std::vector<InstancePrim> instances;
+    Bvh tlas;
+    std::vector<PlanePrim> planes;
+    std::vector<Texture> textures;
+    std::vector<Image> images;
+    std::vector<PerlinTable> perlin_tables;
+    std::vector<Material> materials;
+    Background background;
+    SceneFeatures features;
+    std::vector<std::string> warnings;  ///< problems that did not stop the compile (a missing texture file)
+
+    /// Closest intersection of the ray in (t_min, t_max), or false.
+    bool intersect(const Ray& ray, float t_min, float t_max, Hit* hit) const;
+    /// Closest intersection found by testing every primitive, without any BVH: the reference for tests.
+    bool intersect_brute_force(const Ray& ray, float t_min, float t_max, Hit* hit) const;
+    /// Surface data at a hit of `ray`, in world space, and the material there.
+    ShadingPoint shading_point(const Ray& ray, const Hit& hit, uint32_t* material) const;
+    /// Whether the hit is inside a medium rather than on a surface.
+    bool is_medium_hit(const Hit& hit) const;
+    /// Radiance of a ray that escapes the scene along `direction`.
+    Color eval_background(Vec3 direction) const;
+    TextureResources texture_resources() const { return {images, perlin_tables}; }
+    /// Total number of primitives over all instances and planes.
+    size_t primitive_count() const;
+};
+
+/// Validates a scene description and builds its render-side form. Fails with a message naming the object
+/// and the problem (bad index, non-finite or degenerate shape, medium with an open boundary, ...). A texture
+/// file that cannot be read is not an error: it is replaced by a magenta checker and a warning.
+Result<CompiledScene> compile_scene(const Scene& scene);
+
+/// Bounds of the primitive (object space) over shutter times [time0, time1].
+Aabb primitive_bounds(const Blas& blas, const Primitive& prim, float time0, float time1);
+
+}  // namespace glint
