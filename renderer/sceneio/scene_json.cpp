@@ -4,6 +4,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <set>
@@ -388,19 +391,62 @@ private:
 };
 
 // ---------------------------------------------------------------------------------------------------------
-// Writing
+// Writing. Insertion-ordered JSON, floats written as the shortest decimal that reads back to the same float.
 
-json to_json(Vec3 v) { return json::array({v.x, v.y, v.z}); }
+using ojson = nlohmann::ordered_json;
 
-json shape_json(const Object& o, const json& material_ref) {
-    json j;
+ojson num(float f) {
+    char buf[32];
+    for (int precision = 6; precision <= 9; ++precision) {
+        std::snprintf(buf, sizeof buf, "%.*g", precision, static_cast<double>(f));
+        if (std::strtof(buf, nullptr) == f) break;
+    }
+    return std::strtod(buf, nullptr);
+}
+
+ojson to_json(Vec3 v) { return ojson::array({num(v.x), num(v.y), num(v.z)}); }
+
+/// Pretty-prints with one tab per level, keeping arrays of numbers on one line.
+void write_pretty(const ojson& j, std::string& out, int depth) {
+    auto indent = [&](int d) { out.append(static_cast<size_t>(d), '\t'); };
+    if (j.is_object() && !j.empty()) {
+        out += "{\n";
+        size_t i = 0;
+        for (auto it = j.begin(); it != j.end(); ++it, ++i) {
+            indent(depth + 1);
+            out += ojson(it.key()).dump() + ": ";
+            write_pretty(it.value(), out, depth + 1);
+            out += i + 1 < j.size() ? ",\n" : "\n";
+        }
+        indent(depth);
+        out += "}";
+    } else if (j.is_array() && !j.empty() && !std::all_of(j.begin(), j.end(), [](const ojson& e) { return e.is_primitive(); })) {
+        out += "[\n";
+        for (size_t i = 0; i < j.size(); ++i) {
+            indent(depth + 1);
+            write_pretty(j[i], out, depth + 1);
+            out += i + 1 < j.size() ? ",\n" : "\n";
+        }
+        indent(depth);
+        out += "]";
+    } else if (j.is_array()) {
+        out += "[";
+        for (size_t i = 0; i < j.size(); ++i) out += (i ? ", " : "") + j[i].dump();
+        out += "]";
+    } else {
+        out += j.dump();
+    }
+}
+
+ojson shape_json(const Object& o, const ojson& material_ref) {
+    ojson j;
     std::visit(
         [&](const auto& shape) {
             using T = std::decay_t<decltype(shape)>;
             if constexpr (std::is_same_v<T, SphereShape>) {
                 j["type"] = "sphere";
                 j["center"] = to_json(shape.center);
-                j["radius"] = shape.radius;
+                j["radius"] = num(shape.radius);
                 if (shape.center1) j["center1"] = to_json(*shape.center1);
             } else if constexpr (std::is_same_v<T, Quad>) {
                 j["type"] = "quad";
@@ -419,20 +465,20 @@ json shape_json(const Object& o, const json& material_ref) {
         },
         o.shape);
     j["material"] = material_ref;
-    if (o.density > 0.0f) j["density"] = o.density;
+    if (o.density > 0.0f) j["density"] = num(o.density);
     return j;
 }
 
-json transform_json(const std::vector<TransformStep>& steps) {
-    json list = json::array();
+ojson transform_json(const std::vector<TransformStep>& steps) {
+    ojson list = ojson::array();
     for (const TransformStep& t : steps) {
         switch (t.kind) {
             case TransformStep::Kind::translate: list.push_back({{"translate", to_json(t.vector)}}); break;
             case TransformStep::Kind::rotate:
                 if (t.vector == Vec3(0, 1, 0))
-                    list.push_back({{"rotate_y", t.degrees}});
+                    list.push_back({{"rotate_y", num(t.degrees)}});
                 else
-                    list.push_back({{"rotate", {{"axis", to_json(t.vector)}, {"degrees", t.degrees}}}});
+                    list.push_back({{"rotate", {{"axis", to_json(t.vector)}, {"degrees", num(t.degrees)}}}});
                 break;
             case TransformStep::Kind::scale: list.push_back({{"scale", to_json(t.vector)}}); break;
         }
@@ -442,13 +488,13 @@ json transform_json(const std::vector<TransformStep>& steps) {
 
 /// A reference by name when the name is unique in its table, else by index.
 template <class T>
-std::vector<json> references(const std::vector<T>& items) {
+std::vector<ojson> references(const std::vector<T>& items) {
     std::map<std::string, int> uses;
     for (const T& item : items) ++uses[item.name];
-    std::vector<json> refs;
+    std::vector<ojson> refs;
     for (size_t i = 0; i < items.size(); ++i) {
         const std::string& n = items[i].name;
-        refs.push_back(!n.empty() && uses[n] == 1 ? json(n) : json(i));
+        refs.push_back(!n.empty() && uses[n] == 1 ? ojson(n) : ojson(i));
     }
     return refs;
 }
@@ -496,7 +542,7 @@ Result<Scene> load_scene_json(const std::string& path) {
 }
 
 std::string scene_to_json(const Scene& s) {
-    json root;
+    ojson root;
     root["format"] = "glint-scene";
     root["version"] = format_version;
     root["name"] = s.name;
@@ -505,32 +551,32 @@ std::string scene_to_json(const Scene& s) {
                       {"samples_per_pixel", s.defaults.samples_per_pixel}, {"max_depth", s.defaults.max_depth}};
     const CameraDesc& c = s.camera;
     root["camera"] = {{"look_from", to_json(c.look_from)}, {"look_at", to_json(c.look_at)}, {"up", to_json(c.up)},
-                      {"vfov", c.vfov}, {"defocus_angle", c.defocus_angle}, {"focus_distance", c.focus_distance},
-                      {"shutter", json::array({c.shutter_open, c.shutter_close})}};
+                      {"vfov", num(c.vfov)}, {"defocus_angle", num(c.defocus_angle)}, {"focus_distance", num(c.focus_distance)},
+                      {"shutter", ojson::array({num(c.shutter_open), num(c.shutter_close)})}};
     if (s.background.kind == Background::Kind::sky)
         root["background"] = {{"type", "sky"}};
     else
         root["background"] = {{"type", "solid"}, {"color", to_json(s.background.color)}};
 
     // Every texture is written, named "t<index>" when it has no unique name, so materials keep their indices.
-    std::vector<json> tex_refs = references(s.textures);
-    json textures = json::array();
+    std::vector<ojson> tex_refs = references(s.textures);
+    ojson textures = ojson::array();
     for (size_t i = 0; i < s.textures.size(); ++i) {
         const TextureDesc& t = s.textures[i];
-        json j;
+        ojson j;
         if (tex_refs[i].is_string()) j["name"] = t.name;
         switch (t.params.type) {
             case TextureType::solid: j["type"] = "solid"; j["color"] = to_json(t.params.color); break;
             case TextureType::checker:
                 j["type"] = "checker";
-                j["scale"] = t.params.scale;
+                j["scale"] = num(t.params.scale);
                 j["even"] = to_json(t.params.even);
                 j["odd"] = to_json(t.params.odd);
                 break;
             case TextureType::image: j["type"] = "image"; j["file"] = t.image_path; break;
             case TextureType::noise:
                 j["type"] = "noise";
-                j["scale"] = t.params.scale;
+                j["scale"] = num(t.params.scale);
                 j["seed"] = t.noise_seed;
                 j["skip"] = t.noise_skip;
                 break;
@@ -539,23 +585,23 @@ std::string scene_to_json(const Scene& s) {
     }
     root["textures"] = textures;
 
-    std::vector<json> mat_refs = references(s.materials);
-    json materials = json::array();
+    std::vector<ojson> mat_refs = references(s.materials);
+    ojson materials = ojson::array();
     for (size_t i = 0; i < s.materials.size(); ++i) {
         const Material& m = s.materials[i].params;
-        json j;
+        ojson j;
         if (mat_refs[i].is_string()) j["name"] = s.materials[i].name;
         const char* types[] = {"lambertian", "metal", "dielectric", "diffuse_light", "isotropic"};
         j["type"] = types[static_cast<int>(m.type)];
-        j["texture"] = m.texture < tex_refs.size() ? tex_refs[m.texture] : json(m.texture);
-        if (m.type == MaterialType::metal) j["fuzz"] = m.fuzz;
-        if (m.type == MaterialType::dielectric) j["eta"] = m.eta;
+        j["texture"] = m.texture < tex_refs.size() ? tex_refs[m.texture] : ojson(m.texture);
+        if (m.type == MaterialType::metal) j["fuzz"] = num(m.fuzz);
+        if (m.type == MaterialType::dielectric) j["eta"] = num(m.eta);
         if (m.type == MaterialType::diffuse_light) j["two_sided"] = m.two_sided;
         materials.push_back(j);
     }
     root["materials"] = materials;
 
-    auto material_ref = [&](uint32_t m) { return m < mat_refs.size() ? mat_refs[m] : json(m); };
+    auto material_ref = [&](uint32_t m) { return m < mat_refs.size() ? mat_refs[m] : ojson(m); };
     // Groups are referred to by name: unnamed or repeated names get a generated one.
     std::vector<std::string> group_names;
     std::map<std::string, int> group_uses;
@@ -563,21 +609,21 @@ std::string scene_to_json(const Scene& s) {
     for (size_t i = 0; i < s.groups.size(); ++i)
         group_names.push_back(!s.groups[i].name.empty() && group_uses[s.groups[i].name] == 1 ? s.groups[i].name
                                                                                            : "group" + std::to_string(i));
-    auto write_body = [&](const Group& g, json& out) {
-        json objects = json::array();
+    auto write_body = [&](const Group& g, ojson& out) {
+        ojson objects = ojson::array();
         for (const Object& o : g.objects) objects.push_back(shape_json(o, material_ref(o.material)));
         out["objects"] = objects;
-        json instances = json::array();
+        ojson instances = ojson::array();
         for (const Instance& inst : g.instances) {
-            json ref = inst.group < s.groups.size() ? json(group_names[inst.group]) : json(inst.group);
+            ojson ref = inst.group < s.groups.size() ? ojson(group_names[inst.group]) : ojson(inst.group);
             instances.push_back({{"group", ref}, {"transform", transform_json(inst.transform)}});
         }
         if (!instances.empty()) out["instances"] = instances;
     };
     if (s.groups.size() > 1) {
-        json groups = json::array();
+        ojson groups = ojson::array();
         for (size_t i = 1; i < s.groups.size(); ++i) {
-            json g;
+            ojson g;
             g["name"] = group_names[i];
             write_body(s.groups[i], g);
             groups.push_back(g);
@@ -585,7 +631,9 @@ std::string scene_to_json(const Scene& s) {
         root["groups"] = groups;
     }
     if (!s.groups.empty()) write_body(s.groups[0], root);
-    return root.dump(1, '\t') + "\n";
+    std::string text;
+    write_pretty(root, text, 0);
+    return text + "\n";
 }
 
 Status save_scene_json(const Scene& scene, const std::string& path) {
