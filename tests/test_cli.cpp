@@ -1,0 +1,160 @@
+// Runs the glint executable as a user would and checks exit codes, messages and output files.
+#include "test_util.h"
+
+#include "film/image_io.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+using glint::test::temp_path;
+
+namespace {
+
+struct GlintRun {
+    int status = -1;
+    std::string err;
+    std::string out;
+};
+
+GlintRun run_glint(const std::string& args) {
+    // ctest runs tests in parallel processes: each run gets its own capture files.
+    static int counter = 0;
+    std::string tag = std::to_string(::getpid()) + "_" + std::to_string(counter++);
+    std::string err_file = temp_path("cli_stderr_" + tag + ".txt"), out_file = temp_path("cli_stdout_" + tag + ".txt");
+    std::string cmd = std::string(GLINT_EXECUTABLE) + " " + args + " >" + out_file + " 2>" + err_file + " </dev/null";
+    int raw = std::system(cmd.c_str());
+    GlintRun r;
+    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+    std::stringstream e, o;
+    e << std::ifstream(err_file).rdbuf();
+    o << std::ifstream(out_file).rdbuf();
+    r.err = e.str();
+    r.out = o.str();
+    std::remove(err_file.c_str());
+    std::remove(out_file.c_str());
+    return r;
+}
+
+bool exists(const std::string& p) { return std::ifstream(p).good(); }
+
+int line_count(const std::string& s) {
+    int n = 0;
+    for (char c : s) n += c == '\n';
+    return n;
+}
+
+void write_file(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+/// Expects a usage error: exit status 2, one line on stderr containing `needle`, and no output file.
+void expect_usage_error(const std::string& args, const std::string& needle, const std::string& out) {
+    std::remove(out.c_str());
+    GlintRun r = run_glint(args);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+    EXPECT_EQ(line_count(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << "stderr: " << r.err;
+    EXPECT_FALSE(exists(out)) << out;
+}
+
+}  // namespace
+
+TEST(Cli, ScenesListsEveryBuiltinScene) {
+    GlintRun r = run_glint("scenes");
+    EXPECT_EQ(r.status, 0);
+    EXPECT_EQ(line_count(r.out), 12);
+    for (const char* name : {"cover", "three-spheres", "bouncing-spheres", "checkered-spheres", "earth", "perlin-spheres",
+                             "quads", "simple-light", "cornell-box", "cornell-smoke", "final", "cornell-glass"})
+        EXPECT_NE(r.out.find(std::string(name) + " "), std::string::npos) << name;
+}
+
+TEST(Cli, RenderWritesPngAndPfmWithHeightFromAspect) {
+    std::string png = temp_path("cli.png"), pfm = temp_path("cli.pfm");
+    std::remove(png.c_str());
+    GlintRun r = run_glint("render --scene three-spheres --out " + png + " --width 32 --spp 2");
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("32x18"), std::string::npos) << r.err;  // 32 / (16/9) = 18
+    EXPECT_NE(r.err.find("samples/s"), std::string::npos) << r.err;
+    std::ifstream f(png, std::ios::binary);
+    char sig[4] = {};
+    f.read(sig, 4);
+    EXPECT_EQ(std::string(sig + 1, 3), "PNG");
+    r = run_glint("render --scene quads --out " + pfm + " --width 16 --height 8 --spp 1 --threads 1 --seed 9");
+    ASSERT_EQ(r.status, 0) << r.err;
+    glint::Result<glint::FloatImage> img = glint::load_pfm(pfm);
+    ASSERT_TRUE(img.ok()) << img.error();
+    EXPECT_EQ(img->width, 16);
+    EXPECT_EQ(img->height, 8);
+}
+
+TEST(Cli, ThreadCountDoesNotChangeTheImage) {
+    std::string a = temp_path("t1.png"), b = temp_path("t2.png");
+    ASSERT_EQ(run_glint("render --scene final --out " + a + " --width 40 --spp 3 --threads 1").status, 0);
+    ASSERT_EQ(run_glint("render --scene final --out " + b + " --width 40 --spp 3 --threads 2").status, 0);
+    std::stringstream sa, sb;
+    sa << std::ifstream(a, std::ios::binary).rdbuf();
+    sb << std::ifstream(b, std::ios::binary).rdbuf();
+    EXPECT_EQ(sa.str(), sb.str());
+    EXPECT_GT(sa.str().size(), 100u);
+}
+
+TEST(Cli, ExportThenRenderGivesTheSameImage) {
+    std::string json = temp_path("exported.json"), a = temp_path("builtin.png"), b = temp_path("fromjson.png");
+    ASSERT_EQ(run_glint("export --scene cornell-smoke --out " + json).status, 0);
+    ASSERT_EQ(run_glint("render --scene cornell-smoke --out " + a + " --width 24 --spp 2").status, 0);
+    ASSERT_EQ(run_glint("render --scene " + json + " --out " + b + " --width 24 --spp 2").status, 0);
+    std::stringstream sa, sb;
+    sa << std::ifstream(a, std::ios::binary).rdbuf();
+    sb << std::ifstream(b, std::ios::binary).rdbuf();
+    EXPECT_EQ(sa.str(), sb.str());
+}
+
+TEST(Cli, BadInputIsOneLineExitTwoAndNoFile) {
+    std::string out = temp_path("bad.png");
+    expect_usage_error("render --scene nosuch --out " + out, "unknown scene 'nosuch'", out);
+    expect_usage_error("render --scene nosuch --out " + out, "cornell-box", out);  // lists the known ones
+    expect_usage_error("render --scene cover --out " + out + " --spp abc", "--spp", out);
+    expect_usage_error("render --scene cover --out " + out + " --width 12x", "--width", out);
+    expect_usage_error("render --scene cover --out " + out + " --width 0", "--width must be a positive integer", out);
+    expect_usage_error("render --scene cover --out " + out + " --height -4", "--height must be a positive integer", out);
+    expect_usage_error("render --scene cover --out " + out + " --spp 0", "--spp must be a positive integer", out);
+    expect_usage_error("render --scene cover --out " + out + " --depth -1", "--depth", out);
+    expect_usage_error("render --scene cover --out " + out + " --frobnicate 3", "frobnicate", out);
+    expect_usage_error("render --scene cover", "--out", out);
+    expect_usage_error("render --scene cover --out /nonexistent/dir/x.png --spp 1", "/nonexistent/dir/x.png", out);
+    expect_usage_error("render --scene cover --out " + temp_path("bad.jpg"), "unknown image extension", temp_path("bad.jpg"));
+    expect_usage_error("nosuchcommand", "nosuchcommand", out);
+
+    std::string broken = temp_path("broken.json");
+    write_file(broken, "{\n \"camera\": {\n  \"vfov\": 20,\n  ]\n}\n");
+    expect_usage_error("render --scene " + broken + " --out " + out, "broken.json:4:", out);
+    std::string unknown_mat = temp_path("unknown_material.json");
+    write_file(unknown_mat, R"({"camera": {"look_from": [0,0,5], "look_at": [0,0,0], "vfov": 40},
+      "materials": [{"type": "velvet", "albedo": [1,1,1]}]})");
+    expect_usage_error("render --scene " + unknown_mat + " --out " + out, "unknown material type 'velvet'", out);
+    std::string missing = temp_path("missing_field.json");
+    write_file(missing, R"({"camera": {"look_from": [0,0,5], "look_at": [0,0,0], "vfov": 40},
+      "materials": [{"type": "lambertian", "albedo": [1,1,1]}],
+      "objects": [{"type": "quad", "q": [0,0,0], "u": [1,0,0], "material": 0}]})");
+    expect_usage_error("render --scene " + missing + " --out " + out, "missing field 'v'", out);
+    std::string negative = temp_path("negative.json");
+    write_file(negative, R"({"camera": {"look_from": [0,0,5], "look_at": [0,0,0], "vfov": 40},
+      "materials": [{"type": "lambertian", "albedo": [1,1,1]}],
+      "objects": [{"type": "sphere", "center": [0,0,0], "radius": -2, "material": 0}]})");
+    expect_usage_error("render --scene " + negative + " --out " + out, "radius must be positive", out);
+    expect_usage_error("export --scene cover --out " + temp_path("x.txt"), "must end in .json", temp_path("x.txt"));
+}
+
+TEST(Cli, FailedRenderKeepsAnExistingFile) {
+    std::string out = temp_path("keep.png");
+    write_file(out, "precious");
+    GlintRun r = run_glint("render --scene cover --out " + out + " --spp 0");
+    EXPECT_EQ(r.status, 2);
+    std::stringstream s;
+    s << std::ifstream(out).rdbuf();
+    EXPECT_EQ(s.str(), "precious");
+    std::remove(out.c_str());
+}

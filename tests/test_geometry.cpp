@@ -1,0 +1,231 @@
+#include "test_util.h"
+
+#include "geometry/quad.h"
+#include "geometry/sphere.h"
+
+using namespace glint;
+using glint::test::compile_ok;
+using glint::test::make_ray;
+
+TEST(Sphere, HitFromOutsideAtAnalyticDistance) {
+    Sphere s{Vec3(0, 0, -5), Vec3(0), 1.0f};
+    float t;
+    ASSERT_TRUE(intersect_sphere(s, make_ray(Vec3(0), Vec3(0, 0, -1)), 1e-3f, infinity, &t));
+    EXPECT_FLOAT_EQ(t, 4.0f);
+    // Off-centre: the ray at height h meets the sphere at 5 - sqrt(1 - h^2).
+    float h = 0.6f;
+    ASSERT_TRUE(intersect_sphere(s, make_ray(Vec3(0, h, 0), Vec3(0, 0, -1)), 1e-3f, infinity, &t));
+    EXPECT_NEAR(t, 5.0f - std::sqrt(1.0f - h * h), 1e-5f);
+    EXPECT_FALSE(intersect_sphere(s, make_ray(Vec3(0, 1.01f, 0), Vec3(0, 0, -1)), 1e-3f, infinity, &t));
+    EXPECT_FALSE(intersect_sphere(s, make_ray(Vec3(0), Vec3(0, 0, 1)), 1e-3f, infinity, &t));  // behind
+}
+
+TEST(Sphere, HitFromInsideTakesTheFarRoot) {
+    Sphere s{Vec3(1, 2, 3), Vec3(0), 2.0f};
+    float t;
+    ASSERT_TRUE(intersect_sphere(s, make_ray(Vec3(1, 2, 3), Vec3(1, 0, 0)), 1e-3f, infinity, &t));
+    EXPECT_FLOAT_EQ(t, 2.0f);
+    ASSERT_TRUE(intersect_sphere(s, make_ray(Vec3(1, 2, 3.5f), Vec3(0, 0, 1)), 1e-3f, infinity, &t));
+    EXPECT_NEAR(t, 1.5f, 1e-6f);
+}
+
+TEST(Sphere, GrazingRayAndNonUnitDirection) {
+    Sphere s{Vec3(0, 0, -10), Vec3(0), 1.0f};
+    float t;
+    // Tangent ray at height just under the radius still hits, near the tangent point.
+    ASSERT_TRUE(intersect_sphere(s, make_ray(Vec3(0, 0.9999f, 0), Vec3(0, 0, -1)), 1e-3f, infinity, &t));
+    EXPECT_NEAR(t, 10.0f, 0.02f);
+    // A direction of length 4 measures t in units of that length.
+    ASSERT_TRUE(intersect_sphere(s, make_ray(Vec3(0), Vec3(0, 0, -4)), 1e-3f, infinity, &t));
+    EXPECT_FLOAT_EQ(t, 9.0f / 4.0f);
+    // A small sphere far from the origin keeps a precise hit (Ray Tracing Gems ch. 7 form).
+    Sphere far{Vec3(0, 0, -1e5f), Vec3(0), 0.01f};
+    ASSERT_TRUE(intersect_sphere(far, make_ray(Vec3(0), Vec3(0, 0, -1)), 1e-3f, infinity, &t));
+    EXPECT_NEAR(t, 1e5f - 0.01f, 0.02f);
+}
+
+TEST(Sphere, MovingSphereFollowsTime) {
+    Sphere s{Vec3(0, 0, -5), Vec3(2, 0, 0), 0.5f};
+    float t;
+    EXPECT_TRUE(intersect_sphere(s, make_ray(Vec3(0), Vec3(0, 0, -1), 0.0f), 1e-3f, infinity, &t));
+    EXPECT_FALSE(intersect_sphere(s, make_ray(Vec3(0), Vec3(0, 0, -1), 1.0f), 1e-3f, infinity, &t));
+    EXPECT_TRUE(intersect_sphere(s, make_ray(Vec3(2, 0, 0), Vec3(0, 0, -1), 1.0f), 1e-3f, infinity, &t));
+    EXPECT_TRUE(intersect_sphere(s, make_ray(Vec3(1, 0, 0), Vec3(0, 0, -1), 0.5f), 1e-3f, infinity, &t));
+    Aabb b = sphere_bounds(s, 0.0f, 1.0f);
+    EXPECT_FLOAT_EQ(b.lower.x, -0.5f);
+    EXPECT_FLOAT_EQ(b.upper.x, 2.5f);
+}
+
+TEST(Quad, HitInsideMissOutsideAndParallel) {
+    QuadPrim q = QuadPrim::make(Quad{Vec3(-1, -1, -3), Vec3(2, 0, 0), Vec3(0, 2, 0)});
+    float t;
+    Vec2 uv;
+    ASSERT_TRUE(intersect_quad(q, make_ray(Vec3(0.5f, 0, 0), Vec3(0, 0, -1)), 1e-3f, infinity, &t, &uv));
+    EXPECT_FLOAT_EQ(t, 3.0f);
+    EXPECT_NEAR(uv.x, 0.75f, 1e-6f);
+    EXPECT_NEAR(uv.y, 0.5f, 1e-6f);
+    EXPECT_FALSE(intersect_quad(q, make_ray(Vec3(1.01f, 0, 0), Vec3(0, 0, -1)), 1e-3f, infinity, &t, &uv));
+    EXPECT_FALSE(intersect_quad(q, make_ray(Vec3(0, 0, 0), Vec3(1, 0, 0)), 1e-3f, infinity, &t, &uv));  // parallel
+    EXPECT_FALSE(intersect_quad(q, make_ray(Vec3(0, 0, 0), Vec3(0, 0, -1)), 1e-3f, 2.9f, &t, &uv));  // beyond t_max
+    // Grazing but not parallel: a ray at a shallow angle still meets the plane at the analytic distance.
+    Vec3 d = normalize(Vec3(1, 0, -1e-3f));
+    ASSERT_TRUE(intersect_quad(q, make_ray(Vec3(-0.999f, 0, -3 + 1e-3f * 0.5f), d), 1e-3f, infinity, &t, &uv));
+    EXPECT_NEAR(t * d.z, -0.5e-3f, 1e-6f);
+}
+
+TEST(Plane, HitFromBothSides) {
+    Plane p{Vec3(0, -0.5f, 0), Vec3(0, 1, 0)};
+    float t;
+    ASSERT_TRUE(intersect_plane(p, make_ray(Vec3(3, 1.5f, 7), Vec3(0, -1, 0)), 1e-3f, infinity, &t));
+    EXPECT_FLOAT_EQ(t, 2.0f);
+    ASSERT_TRUE(intersect_plane(p, make_ray(Vec3(0, -2.5f, 0), Vec3(0, 1, 0)), 1e-3f, infinity, &t));
+    EXPECT_FLOAT_EQ(t, 2.0f);
+    EXPECT_FALSE(intersect_plane(p, make_ray(Vec3(0, 1, 0), Vec3(1, 0, 0)), 1e-3f, infinity, &t));
+    // Very far along a grazing direction, as a floor seen at the horizon.
+    Vec3 d = normalize(Vec3(1, -1e-4f, 0));
+    ASSERT_TRUE(intersect_plane(p, make_ray(Vec3(0, 0.5f, 0), d), 1e-3f, infinity, &t));
+    EXPECT_NEAR(t, 1e4f, 1.0f);
+}
+
+TEST(Scene, BoxFacesPointOutwardAndPlaneIsUnbounded) {
+    Scene s;
+    uint32_t m = add_lambertian(s, Color(0.5f));
+    s.add(BoxShape{Vec3(-1), Vec3(1)}, m);
+    s.add(Plane{Vec3(0, -5, 0), Vec3(0, 1, 0)}, m);
+    CompiledScene c = compile_ok(s);
+    ASSERT_EQ(c.planes.size(), 1u);
+    EXPECT_EQ(c.blases.at(0).prims.size(), 6u);
+    const Vec3 axes[] = {Vec3(1, 0, 0), Vec3(-1, 0, 0), Vec3(0, 1, 0), Vec3(0, -1, 0), Vec3(0, 0, 1), Vec3(0, 0, -1)};
+    for (Vec3 a : axes) {
+        Ray r = make_ray(5.0f * a, -a);
+        Hit h;
+        ASSERT_TRUE(c.intersect(r, 1e-3f, infinity, &h));
+        EXPECT_FLOAT_EQ(h.t, 4.0f);
+        uint32_t mat;
+        ShadingPoint sp = c.shading_point(r, h, &mat);
+        EXPECT_TRUE(sp.front_face);
+        EXPECT_NEAR(length(sp.n - a), 0.0f, 1e-6f);
+        // From inside, the same face is hit on its back.
+        Ray in = make_ray(Vec3(0), a);
+        ASSERT_TRUE(c.intersect(in, 1e-3f, infinity, &h));
+        EXPECT_FLOAT_EQ(h.t, 1.0f);
+        sp = c.shading_point(in, h, &mat);
+        EXPECT_FALSE(sp.front_face);
+        EXPECT_NEAR(length(sp.n + a), 0.0f, 1e-6f);
+    }
+    // The plane is hit far outside any BVH bounds.
+    Hit h;
+    ASSERT_TRUE(c.intersect(make_ray(Vec3(1000, 0, 1000), Vec3(0, -1, 0)), 1e-3f, infinity, &h));
+    EXPECT_EQ(h.instance, plane_hit);
+    EXPECT_FLOAT_EQ(h.t, 5.0f);
+}
+
+TEST(Scene, RaysThroughRotatedAndTranslatedInstance) {
+    Scene s;
+    uint32_t m = add_lambertian(s, Color(0.5f));
+    uint32_t g = s.add_group("box");
+    s.groups[g].objects.push_back({BoxShape{Vec3(-1), Vec3(1)}, m});
+    s.groups[0].instances.push_back(
+        {g, {{TransformStep::Kind::rotate, Vec3(0, 1, 0), 45.0f}, {TransformStep::Kind::translate, Vec3(10, 0, 0), 0.0f}}});
+    CompiledScene c = compile_ok(s);
+    // Rotated 45 degrees about y, the box's corner faces +x: it lies at x = 10 + sqrt(2).
+    Ray r = make_ray(Vec3(20, 0, 0), Vec3(-1, 0, 0));
+    Hit h;
+    ASSERT_TRUE(c.intersect(r, 1e-3f, infinity, &h));
+    EXPECT_NEAR(h.t, 10.0f - std::sqrt(2.0f), 1e-4f);
+    // Slightly off the corner, the normal is a face normal rotated by 45 degrees.
+    r = make_ray(Vec3(20, 0, 0.1f), Vec3(-1, 0, 0));
+    ASSERT_TRUE(c.intersect(r, 1e-3f, infinity, &h));
+    uint32_t mat;
+    ShadingPoint sp = c.shading_point(r, h, &mat);
+    EXPECT_NEAR(std::fabs(sp.n.x), std::sqrt(0.5f), 1e-5f);
+    EXPECT_NEAR(std::fabs(sp.n.z), std::sqrt(0.5f), 1e-5f);
+    EXPECT_NEAR(sp.p.x, r.at(h.t).x, 1e-5f);
+    // The untransformed place of the box is empty.
+    EXPECT_FALSE(c.intersect(make_ray(Vec3(0, 0, 20), Vec3(0, 0, -1)), 1e-3f, infinity, &h));
+}
+
+TEST(Scene, ScaledInstanceOfSphere) {
+    Scene s;
+    uint32_t m = add_lambertian(s, Color(0.5f));
+    uint32_t g = s.add_group("ball");
+    s.groups[g].objects.push_back({SphereShape{Vec3(0), 1.0f, std::nullopt}, m});
+    s.groups[0].instances.push_back({g, {{TransformStep::Kind::scale, Vec3(3, 1, 1), 0.0f}}});
+    CompiledScene c = compile_ok(s);
+    Hit h;
+    Ray r = make_ray(Vec3(10, 0, 0), Vec3(-1, 0, 0));
+    ASSERT_TRUE(c.intersect(r, 1e-3f, infinity, &h));
+    EXPECT_NEAR(h.t, 7.0f, 1e-5f);  // the ellipsoid's x semi-axis is 3
+    uint32_t mat;
+    EXPECT_NEAR(c.shading_point(r, h, &mat).n.x, 1.0f, 1e-5f);
+}
+
+TEST(Scene, ConstantMediumScattersInsideItsBoundaryOnly) {
+    Scene s;
+    uint32_t fog = add_isotropic(s, Color(1.0f));
+    s.add(SphereShape{Vec3(0), 1.0f, std::nullopt}, fog, 1.0f);
+    s.add(BoxShape{Vec3(4, -1, -1), Vec3(6, 1, 1)}, fog, 1.0f);
+    CompiledScene c = compile_ok(s);
+    int hits_sphere = 0, hits_box = 0;
+    double mean_depth = 0.0;
+    const int n = 20000;
+    for (int i = 0; i < n; ++i) {
+        Ray r = make_ray(Vec3(0, 0, -5), Vec3(0, 0, 1));
+        r.key = static_cast<uint32_t>(i * 2654435761u);
+        Hit h;
+        if (c.intersect(r, 1e-3f, infinity, &h)) {
+            ASSERT_TRUE(c.is_medium_hit(h));
+            EXPECT_GE(h.t, 4.0f);
+            EXPECT_LE(h.t, 6.0f);
+            mean_depth += h.t - 4.0;
+            ++hits_sphere;
+        }
+        Ray rb = make_ray(Vec3(5, 0, -5), Vec3(0, 0, 1));
+        rb.key = r.key;
+        if (c.intersect(rb, 1e-3f, infinity, &h)) ++hits_box;
+    }
+    // Through 2 units at density 1, a ray scatters with probability 1 - e^-2.
+    double expected = 1.0 - std::exp(-2.0);
+    EXPECT_NEAR(hits_sphere / double(n), expected, 0.015);
+    EXPECT_NEAR(hits_box / double(n), expected, 0.015);
+    // Mean depth of the truncated exponential on [0, 2].
+    double mean_expected = (1.0 - 3.0 * std::exp(-2.0)) / expected;
+    EXPECT_NEAR(mean_depth / hits_sphere, mean_expected, 0.02);
+    // A ray starting inside scatters from its origin on.
+    Ray inside = make_ray(Vec3(0), Vec3(1, 0, 0));
+    inside.key = 12345;
+    Hit h;
+    if (c.intersect(inside, 1e-3f, infinity, &h)) {
+        EXPECT_LE(h.t, 1.0f);
+    }
+}
+
+TEST(Scene, InvalidDescriptionsAreRejectedWithAReason) {
+    auto error_of = [](Scene s) {
+        Result<CompiledScene> c = compile_scene(s);
+        return c.ok() ? std::string() : c.error();
+    };
+    Scene base;
+    uint32_t m = add_lambertian(base, Color(0.5f));
+    Scene s = base;
+    s.add(SphereShape{Vec3(0), -1.0f, std::nullopt}, m);
+    EXPECT_NE(error_of(s).find("radius"), std::string::npos);
+    s = base;
+    s.add(SphereShape{Vec3(NAN), 1.0f, std::nullopt}, m);
+    EXPECT_NE(error_of(s).find("finite"), std::string::npos);
+    s = base;
+    s.add(Quad{Vec3(0), Vec3(1, 0, 0), Vec3(2, 0, 0)}, m);
+    EXPECT_NE(error_of(s).find("degenerate"), std::string::npos);
+    s = base;
+    s.add(Quad{Vec3(0), Vec3(1, 0, 0), Vec3(0, 1, 0)}, m, 0.5f);
+    EXPECT_NE(error_of(s).find("convex"), std::string::npos);
+    s = base;
+    s.add(SphereShape{Vec3(0), 1.0f, std::nullopt}, 7);
+    EXPECT_NE(error_of(s).find("material index"), std::string::npos);
+    s = base;
+    s.groups[0].instances.push_back({0, {}});
+    EXPECT_NE(error_of(s).find("instances itself"), std::string::npos);
+    s = base;
+    s.camera.vfov = -3.0f;
+    EXPECT_NE(error_of(s).find("vfov"), std::string::npos);
+}

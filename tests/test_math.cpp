@@ -1,0 +1,108 @@
+#include "math/glibc_random.h"
+#include "math/math.h"
+#include "math/rng.h"
+#include "math/sampling.h"
+#include "math/transform.h"
+
+#include <gtest/gtest.h>
+
+using namespace glint;
+
+TEST(Math, ReflectionLawKeepsAngleAndPlane) {
+    Vec3 n(0, 1, 0);
+    Vec3 d = normalize(Vec3(1, -2, 0.5f));
+    Vec3 r = reflect(d, n);
+    EXPECT_NEAR(dot(r, n), -dot(d, n), 1e-6f);  // angle of reflection equals angle of incidence
+    EXPECT_NEAR(length(r), 1.0f, 1e-6f);
+    EXPECT_NEAR(dot(cross(d, n), r), 0.0f, 1e-6f);  // r lies in the plane of d and n
+}
+
+TEST(Math, RefractionObeysSnellsLaw) {
+    Vec3 n(0, 0, 1);
+    for (float deg : {0.0f, 10.0f, 30.0f, 45.0f, 60.0f, 80.0f}) {
+        float ti = radians(deg);
+        Vec3 d(std::sin(ti), 0.0f, -std::cos(ti));
+        Vec3 t;
+        float eta = 1.0f / 1.5f;
+        ASSERT_TRUE(refract(d, n, eta, &t));
+        float sin_t = std::sqrt(t.x * t.x + t.y * t.y) / length(t);
+        EXPECT_NEAR(1.0f * std::sin(ti), 1.5f * sin_t, 1e-5f) << deg;
+        EXPECT_LT(t.z, 0.0f);
+        EXPECT_NEAR(length(t), 1.0f, 1e-5f);
+    }
+}
+
+TEST(Math, TotalInternalReflectionThreshold) {
+    Vec3 n(0, 0, 1);
+    float eta = 1.5f;  // leaving glass into air
+    float critical = std::asin(1.0f / eta);
+    Vec3 t;
+    float below = critical - 1e-3f, above = critical + 1e-3f;
+    EXPECT_TRUE(refract(Vec3(std::sin(below), 0, -std::cos(below)), n, eta, &t));
+    EXPECT_FALSE(refract(Vec3(std::sin(above), 0, -std::cos(above)), n, eta, &t));
+}
+
+TEST(Math, SchlickAtNormalAndGrazingIncidence) {
+    EXPECT_NEAR(schlick_reflectance(1.0f, 1.0f / 1.5f), 0.04f, 1e-6f);  // ((1 - 1.5) / (1 + 1.5))^2
+    EXPECT_NEAR(schlick_reflectance(1.0f, 1.5f), 0.04f, 1e-6f);
+    EXPECT_NEAR(schlick_reflectance(0.0f, 1.5f), 1.0f, 1e-6f);
+}
+
+TEST(Math, FrameIsOrthonormal) {
+    Rng rng(7, 1);
+    for (int i = 0; i < 1000; ++i) {
+        Vec3 n = sample_uniform_sphere(Vec2(rng.next_float(), rng.next_float()));
+        Frame f = Frame::from_normal(n);
+        EXPECT_NEAR(dot(f.s, f.t), 0.0f, 1e-5f);
+        EXPECT_NEAR(dot(f.s, f.n), 0.0f, 1e-5f);
+        EXPECT_NEAR(length(f.s), 1.0f, 1e-5f);
+        EXPECT_NEAR(length(f.t), 1.0f, 1e-5f);
+        Vec3 v(0.3f, -0.2f, 0.9f);
+        Vec3 back = f.from_local(f.to_local(v));
+        EXPECT_NEAR(length(back - v), 0.0f, 1e-5f);
+    }
+}
+
+TEST(Math, TransformInverseAndComposition) {
+    Transform a = then(Transform::rotate(Vec3(0, 1, 0), 15.0f), Transform::translate(Vec3(265, 0, 295)));
+    Vec3 p(10, 20, 30);
+    Vec3 q = a.point(p);
+    EXPECT_NEAR(length(a.inverse().point(q) - p), 0.0f, 1e-3f);
+    // Rotation about +y by 90 degrees takes +x to -z (right-handed).
+    Vec3 r = Transform::rotate(Vec3(0, 1, 0), 90.0f).vector(Vec3(1, 0, 0));
+    EXPECT_NEAR(r.x, 0.0f, 1e-6f);
+    EXPECT_NEAR(r.z, -1.0f, 1e-6f);
+    // Rotate first, then translate.
+    EXPECT_NEAR(q.x, 265 + std::cos(radians(15)) * 10 + std::sin(radians(15)) * 30, 1e-3f);
+}
+
+TEST(Math, GlibcStreamMatchesKnownValues) {
+    GlibcRandom r(1);
+    EXPECT_EQ(r.next(), 1804289383);
+    EXPECT_EQ(r.next(), 846930886);
+    EXPECT_EQ(r.next(), 1681692777);
+}
+
+TEST(Math, SampleRngDependsOnlyOnItsKey) {
+    Rng a = make_sample_rng(1, 2, 3), b = make_sample_rng(1, 2, 3), c = make_sample_rng(1, 2, 4);
+    uint32_t va = a.next_u32();
+    EXPECT_EQ(va, b.next_u32());
+    EXPECT_NE(va, c.next_u32());
+    Rng d = make_sample_rng(2, 2, 3);
+    EXPECT_NE(va, d.next_u32());
+}
+
+TEST(Math, UniformSphereAndDiskStayInDomain) {
+    Rng rng(3, 5);
+    Vec3 mean(0.0f);
+    for (int i = 0; i < 20000; ++i) {
+        Vec2 u(rng.next_float(), rng.next_float());
+        Vec3 s = sample_uniform_sphere(u);
+        EXPECT_NEAR(length(s), 1.0f, 1e-5f);
+        mean += s;
+        Vec2 d = sample_uniform_disk(u);
+        EXPECT_LE(length(d), 1.0f + 1e-6f);
+    }
+    mean /= 20000.0f;
+    EXPECT_LT(length(mean), 0.03f);  // no preferred direction
+}

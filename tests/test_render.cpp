@@ -1,0 +1,114 @@
+#include "test_util.h"
+
+#include "render/render.h"
+#include "scene/builtin_scenes.h"
+
+using namespace glint;
+using glint::test::compile_ok;
+
+namespace {
+
+struct Rendered {
+    RenderState state;
+    RenderSettings settings;
+};
+
+Rendered render(const Scene& scene, int width, int height, int spp, int threads, uint64_t seed = 0, int passes = 1) {
+    CompiledScene c = compile_ok(scene);
+    RenderSettings settings;
+    settings.width = width;
+    settings.height = height;
+    settings.samples_per_pixel = spp;
+    settings.max_depth = scene.defaults.max_depth;
+    settings.seed = seed;
+    Camera cam = make_camera(scene.camera, width, height);
+    RenderState state = make_render_state(settings);
+    ThreadPool pool(threads);
+    int done = 0;
+    for (int p = 0; p < passes; ++p) {
+        int count = p + 1 == passes ? spp - done : spp / passes;
+        EXPECT_TRUE(render_pass(pool, c, cam, settings, state, count));
+        done += count;
+    }
+    return {std::move(state), settings};
+}
+
+}  // namespace
+
+TEST(Render, FurnaceConvexLambertianSphereReflectsItsAlbedo) {
+    // A convex Lambertian sphere under a uniform white sky: every path reflects once and escapes, so each
+    // sample that hits the sphere is exactly the albedo, and each that misses is exactly 1.
+    Scene s;
+    s.background = {Background::Kind::solid, Color(1.0f)};
+    s.camera.look_from = Vec3(0, 0, 5);
+    s.camera.look_at = Vec3(0);
+    s.camera.vfov = 30.0f;
+    s.add(SphereShape{Vec3(0), 1.0f, std::nullopt}, add_lambertian(s, Color(0.25f, 0.5f, 0.75f)));
+    Rendered r = render(s, 32, 32, 8, 2);
+    const Film& f = r.state.film;
+    EXPECT_NEAR(f.mean(16, 16).r, 0.25f, 1e-6f);
+    EXPECT_NEAR(f.mean(16, 16).b, 0.75f, 1e-6f);
+    EXPECT_NEAR(f.mean(0, 0).g, 1.0f, 1e-6f);
+    // The image mean is 1 - (1 - albedo) * coverage, with coverage between the inscribed pixel counts.
+    double sum = 0;
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) sum += f.mean(x, y).g;
+    double coverage = (1.0 - sum / (32 * 32)) / 0.5;
+    double expected = pi * std::pow(std::tan(std::asin(0.2)) / std::tan(radians(15.0f)), 2) / 4.0;
+    EXPECT_NEAR(coverage, expected, 0.02);
+}
+
+TEST(Render, WhiteFurnaceInsideClosedDiffuseBoxIsEmissionOverAbsorption) {
+    // Inside a closed box whose walls all emit Le and reflect albedo a, radiance is Le / (1 - a) in the limit;
+    // with max_depth D the truncated sum is Le (1 - a^D) / (1 - a), the same for every sample.
+    Scene s;
+    s.background = {Background::Kind::solid, Color(0.0f)};
+    s.defaults.max_depth = 5;
+    s.camera.look_from = Vec3(0);
+    s.camera.look_at = Vec3(0, 0, -1);
+    s.camera.vfov = 60.0f;
+    Material glow{MaterialType::diffuse_light, s.add_solid(Color(1.0f))};
+    uint32_t light = s.add_material(glow);
+    s.add(BoxShape{Vec3(-2), Vec3(2)}, light);
+    Rendered r = render(s, 8, 8, 4, 1);
+    EXPECT_NEAR(r.state.film.mean(3, 3).r, 1.0f, 1e-6f);  // lights do not scatter: one segment
+}
+
+TEST(Render, SameImageForOneAndTwoThreadsAndAnyPassSplit) {
+    Scene scene = *make_builtin_scene("cover");
+    Rendered a = render(scene, 48, 27, 6, 1, 42);
+    Rendered b = render(scene, 48, 27, 6, 2, 42);
+    Rendered c = render(scene, 48, 27, 6, 2, 42, 3);
+    std::vector<uint8_t> pa = resolve_display(a.state), pb = resolve_display(b.state), pc = resolve_display(c.state);
+    EXPECT_EQ(pa, pb);
+    EXPECT_EQ(pa, pc);
+    EXPECT_EQ(a.state.film.linear_rgb(), c.state.film.linear_rgb());
+    Rendered d = render(scene, 48, 27, 6, 2, 43);
+    EXPECT_NE(resolve_display(d.state), pa);  // the seed matters
+}
+
+TEST(Render, CancelledPassReportsItAndDoesNotCountSamples) {
+    Scene scene = *make_builtin_scene("quads");
+    CompiledScene c = compile_ok(scene);
+    RenderSettings settings;
+    settings.width = 64;
+    settings.height = 64;
+    RenderState state = make_render_state(settings);
+    ThreadPool pool(2);
+    std::atomic<bool> cancel{true};
+    PassControl control;
+    control.cancel = &cancel;
+    EXPECT_FALSE(render_pass(pool, c, make_camera(scene.camera, 64, 64), settings, state, 4, control));
+    EXPECT_EQ(state.samples, 0);
+    reset(state);
+    EXPECT_EQ(state.film.total_samples(), 0u);
+}
+
+TEST(Render, ThreadPoolRunsEveryItemOnce) {
+    ThreadPool pool(3);
+    for (int round = 0; round < 50; ++round) {
+        std::vector<std::atomic<int>> hits(257);
+        pool.parallel_for(257, [&](int i) { ++hits[i]; });
+        for (auto& h : hits) ASSERT_EQ(h.load(), 1);
+    }
+}

@@ -1,0 +1,101 @@
+#include "test_util.h"
+
+#include "render/render.h"
+#include "scene/builtin_scenes.h"
+#include "sceneio/scene_json.h"
+
+using namespace glint;
+using glint::test::compile_ok;
+
+namespace {
+
+std::vector<float> render_small(const Scene& scene) {
+    CompiledScene c = compile_ok(scene);
+    RenderSettings settings;
+    settings.width = 24;
+    settings.height = 24;
+    settings.max_depth = scene.defaults.max_depth;
+    RenderState state = make_render_state(settings);
+    ThreadPool pool(2);
+    EXPECT_TRUE(render_pass(pool, c, make_camera(scene.camera, 24, 24), settings, state, 2));
+    return state.film.linear_rgb();
+}
+
+std::string error_of(const std::string& text) {
+    Result<Scene> s = parse_scene_json(text, "test.json");
+    return s.ok() ? std::string() : s.error();
+}
+
+}  // namespace
+
+TEST(SceneJson, EveryBuiltinSceneRoundTripsToTheSameTextAndImage) {
+    for (const BuiltinScene& b : builtin_scenes()) {
+        SCOPED_TRACE(std::string(b.name));
+        Scene original = *make_builtin_scene(b.name);
+        std::string text = scene_to_json(original);
+        Result<Scene> back = parse_scene_json(text, "export.json");
+        ASSERT_TRUE(back.ok()) << back.error();
+        EXPECT_EQ(scene_to_json(*back), text);
+        EXPECT_EQ(back->defaults.samples_per_pixel, original.defaults.samples_per_pixel);
+        if (b.name == "cover" || b.name == "final" || b.name == "cornell-smoke" || b.name == "earth") {
+            EXPECT_EQ(render_small(*back), render_small(original));
+        }
+    }
+}
+
+TEST(SceneJson, HandWrittenSceneWithNamesInlineColoursAndTransforms) {
+    const char* text = R"({
+      "camera": {"look_from": [0, 0, 5], "look_at": [0, 0, 0], "vfov": 40},
+      "background": {"type": "solid", "color": [1, 1, 1]},
+      "materials": [
+        {"name": "red", "type": "lambertian", "albedo": [0.8, 0.1, 0.1]},
+        {"name": "mirror", "type": "metal", "albedo": [0.9, 0.9, 0.9], "fuzz": 0.1}
+      ],
+      "groups": [{"name": "crate", "objects": [{"type": "box", "min": [-1, -1, -1], "max": [1, 1, 1], "material": "mirror"}]}],
+      "objects": [
+        {"type": "sphere", "center": [0, 0, 0], "radius": 1, "material": "red"},
+        {"type": "plane", "point": [0, -1, 0], "normal": [0, 1, 0], "material": 0}
+      ],
+      "instances": [{"group": "crate", "transform": [{"rotate_y": 30}, {"translate": [3, 0, 0]}]}]
+    })";
+    Result<Scene> s = parse_scene_json(text, "hand.json");
+    ASSERT_TRUE(s.ok()) << s.error();
+    EXPECT_EQ(s->materials.size(), 2u);
+    EXPECT_EQ(s->groups.size(), 2u);
+    ASSERT_EQ(s->groups[0].instances.size(), 1u);
+    EXPECT_EQ(s->groups[0].instances[0].transform.size(), 2u);
+    CompiledScene c = compile_ok(*s);
+    EXPECT_EQ(c.planes.size(), 1u);
+    EXPECT_EQ(c.instances.size(), 2u);
+}
+
+TEST(SceneJson, MalformedJsonNamesLineAndColumn) {
+    std::string e = error_of("{\n  \"camera\": {\n    \"vfov\": 20,,\n  }\n}");
+    EXPECT_NE(e.find("test.json:3:"), std::string::npos) << e;
+    EXPECT_NE(e.find("invalid JSON"), std::string::npos) << e;
+}
+
+TEST(SceneJson, SemanticErrorsNameThePlace) {
+    const std::string cam = R"("camera": {"look_from": [0,0,5], "look_at": [0,0,0], "vfov": 40})";
+    std::string e = error_of("{" + cam + R"(, "materials": [{"type": "plastic", "albedo": [1,1,1]}]})");
+    EXPECT_NE(e.find("materials[0].type"), std::string::npos) << e;
+    EXPECT_NE(e.find("unknown material type 'plastic'"), std::string::npos) << e;
+    e = error_of("{" + cam + R"(, "materials": [{"type": "lambertian", "albedo": [1,1,1]}], "objects": [{"type": "sphere", "center": [0,0,0], "material": 0}]})");
+    EXPECT_NE(e.find("objects[0]: missing field 'radius'"), std::string::npos) << e;
+    e = error_of("{" + cam + R"(, "objects": [{"type": "sphere", "center": [0,0,0], "radius": 1, "material": "gold"}]})");
+    EXPECT_NE(e.find("unknown material 'gold'"), std::string::npos) << e;
+    e = error_of("{" + cam + R"(, "materials": [{"type": "lambertian", "albedo": [1,1]}]})");
+    EXPECT_NE(e.find("materials[0].albedo: expected an array of 3 numbers"), std::string::npos) << e;
+    e = error_of("{" + cam + R"(, "materials": [{"type": "metal", "albedo": [1,1,1], "fuz": 0.3}]})");
+    EXPECT_NE(e.find("unknown field 'fuz'"), std::string::npos) << e;
+    e = error_of(R"({"camera": {"look_at": [0,0,0], "vfov": 40}})");
+    EXPECT_NE(e.find("camera: missing field 'look_from'"), std::string::npos) << e;
+    e = error_of("[1, 2]");
+    EXPECT_NE(e.find("expected an object"), std::string::npos) << e;
+}
+
+TEST(SceneJson, MissingFileIsAnError) {
+    Result<Scene> s = load_scene_json("/nonexistent/scene.json");
+    ASSERT_FALSE(s.ok());
+    EXPECT_NE(s.error().find("/nonexistent/scene.json"), std::string::npos);
+}

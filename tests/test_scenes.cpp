@@ -1,0 +1,168 @@
+#include "test_util.h"
+
+#include "render/render.h"
+#include "scene/builtin_scenes.h"
+
+using namespace glint;
+using glint::test::compile_ok;
+
+namespace {
+
+/// Spheres of the root group with the given radius, in order.
+std::vector<const Object*> spheres_of_radius(const Group& g, float radius) {
+    std::vector<const Object*> out;
+    for (const Object& o : g.objects)
+        if (const auto* s = std::get_if<SphereShape>(&o.shape); s && s->radius == radius) out.push_back(&o);
+    return out;
+}
+
+Color albedo_of(const Scene& s, const Object& o) { return s.textures[s.materials[o.material].params.texture].params.color; }
+
+void expect_vec(Vec3 got, double x, double y, double z, double tol = 1e-5) {
+    EXPECT_NEAR(got.x, x, tol);
+    EXPECT_NEAR(got.y, y, tol);
+    EXPECT_NEAR(got.z, z, tol);
+}
+
+}  // namespace
+
+// Rows copied from ../shared/book/cover_spheres.csv (a, b, centre, material, parameters).
+TEST(BookLayouts, CoverGridMatchesTheBooksRandomStream) {
+    Scene s = *make_builtin_scene("cover");
+    std::vector<const Object*> grid = spheres_of_radius(s.groups[0], 0.2f);
+    ASSERT_EQ(grid.size(), 483u);
+    int lambertian = 0, metal = 0, glass = 0;
+    for (const Object* o : grid) {
+        switch (s.materials[o->material].params.type) {
+            case MaterialType::lambertian: ++lambertian; break;
+            case MaterialType::metal: ++metal; break;
+            case MaterialType::dielectric: ++glass; break;
+            default: break;
+        }
+    }
+    EXPECT_EQ(lambertian, 392);
+    EXPECT_EQ(metal, 63);
+    EXPECT_EQ(glass, 28);
+    EXPECT_EQ(spheres_of_radius(s.groups[0], 1.0f).size(), 3u);
+    // -11,-11,-10.295210698945448,0.2,-10.6450553660281,metal,0.59877568460069597,0.95582367875613272,0.89922001655213535,0.16761137777939439
+    const Object& first = *grid[0];
+    expect_vec(std::get<SphereShape>(first.shape).center, -10.295210698945448, 0.2, -10.6450553660281);
+    EXPECT_EQ(s.materials[first.material].params.type, MaterialType::metal);
+    expect_vec(albedo_of(s, first), 0.59877568460069597, 0.95582367875613272, 0.89922001655213535);
+    EXPECT_NEAR(s.materials[first.material].params.fuzz, 0.16761137777939439, 1e-6);
+    // -11,-10,-10.501427040016278,0.2,-9.7500027603935457,lambertian,0.33421373454495618,0.59882958729871127,0.24509608072247305
+    expect_vec(std::get<SphereShape>(grid[1]->shape).center, -10.501427040016278, 0.2, -9.7500027603935457);
+    expect_vec(albedo_of(s, *grid[1]), 0.33421373454495618, 0.59882958729871127, 0.24509608072247305);
+    // -11,1,-10.867105986783281,0.2,1.8281154279597103,dielectric,1.5
+    bool found_glass = false;
+    for (const Object* o : grid) {
+        Vec3 c = std::get<SphereShape>(o->shape).center;
+        if (std::fabs(c.x - -10.867105986783281) < 1e-5 && std::fabs(c.z - 1.8281154279597103) < 1e-5) {
+            found_glass = true;
+            EXPECT_EQ(s.materials[o->material].params.type, MaterialType::dielectric);
+            EXPECT_FLOAT_EQ(s.materials[o->material].params.eta, 1.5f);
+        }
+    }
+    EXPECT_TRUE(found_glass);
+    // 10,10,10.547971142642201,0.2,10.416230813739821,lambertian,0.0019927751580631802,0.38925773163881977,0.17954751492354906
+    expect_vec(std::get<SphereShape>(grid.back()->shape).center, 10.547971142642201, 0.2, 10.416230813739821);
+    expect_vec(albedo_of(s, *grid.back()), 0.0019927751580631802, 0.38925773163881977, 0.17954751492354906);
+}
+
+TEST(BookLayouts, BouncingSpheresMoveUpwardOnlyTheLambertianOnes) {
+    Scene s = *make_builtin_scene("bouncing-spheres");
+    std::vector<const Object*> grid = spheres_of_radius(s.groups[0], 0.2f);
+    int moving = 0;
+    for (const Object* o : grid) {
+        const SphereShape& sp = std::get<SphereShape>(o->shape);
+        if (!sp.center1) continue;
+        ++moving;
+        EXPECT_EQ(s.materials[o->material].params.type, MaterialType::lambertian);
+        EXPECT_EQ(sp.center1->x, sp.center.x);
+        EXPECT_GE(sp.center1->y, sp.center.y);
+        EXPECT_LT(sp.center1->y, sp.center.y + 0.5f);
+    }
+    EXPECT_GT(moving, 300);
+    EXPECT_LT(moving, static_cast<int>(grid.size()));
+}
+
+// Rows copied from ../shared/book/final_random.csv.
+TEST(BookLayouts, FinalSceneBoxesAndClusterMatchTheBooksRandomStream) {
+    Scene s = *make_builtin_scene("final");
+    const Group* boxes = nullptr;
+    const Group* cluster = nullptr;
+    for (const Group& g : s.groups) {
+        if (g.name == "ground boxes") boxes = &g;
+        if (g.name == "sphere cluster") cluster = &g;
+    }
+    ASSERT_TRUE(boxes && cluster);
+    ASSERT_EQ(boxes->objects.size(), 400u);
+    ASSERT_EQ(cluster->objects.size(), 1000u);
+    auto box = [&](int k) { return std::get<BoxShape>(boxes->objects[k].shape); };
+    // ground_box,0,0,-1000,0,-1000,-900,85.01877167634666,-900
+    expect_vec(box(0).min, -1000, 0, -1000);
+    expect_vec(box(0).max, -900, 85.01877167634666, -900, 1e-4);
+    // ground_box,7,8,-300,0,-200,-200,66.656365267932415,-100
+    expect_vec(box(7 * 20 + 8).max, -200, 66.656365267932415, -100, 1e-4);
+    // ground_box,19,19,900,0,900,1000,45.25602350383997,1000
+    expect_vec(box(399).max, 1000, 45.25602350383997, 1000, 1e-4);
+    auto centre = [&](int k) { return std::get<SphereShape>(cluster->objects[k].shape).center; };
+    // cluster_sphere,0,,159.10098464693874,102.57950154365972,1.5625719632953405,10
+    expect_vec(centre(0), 159.10098464693874, 102.57950154365972, 1.5625719632953405, 1e-4);
+    // cluster_sphere,598,,3.7811415921896696,9.2768344050273299,155.24581507779658,10
+    expect_vec(centre(598), 3.7811415921896696, 9.2768344050273299, 155.24581507779658, 1e-4);
+    // cluster_sphere,999,,93.040742645971477,37.300168268848211,102.4404611508362,10
+    expect_vec(centre(999), 93.040742645971477, 37.300168268848211, 102.4404611508362, 1e-4);
+}
+
+TEST(BuiltinScenes, FloorsArePlanesNotHugeSpheres) {
+    for (const char* name : {"cover", "three-spheres", "bouncing-spheres", "perlin-spheres", "simple-light"}) {
+        Scene s = *make_builtin_scene(name);
+        bool has_plane = false;
+        for (const Object& o : s.groups[0].objects) {
+            has_plane |= std::holds_alternative<Plane>(o.shape);
+            if (const auto* sp = std::get_if<SphereShape>(&o.shape)) {
+                EXPECT_LT(sp->radius, 100.0f) << name;
+            }
+        }
+        EXPECT_TRUE(has_plane) << name;
+    }
+}
+
+TEST(BuiltinScenes, EveryOneRendersSmallWithoutNaNAndNotBlack) {
+    ASSERT_EQ(builtin_scenes().size(), 12u);
+    for (const BuiltinScene& b : builtin_scenes()) {
+        SCOPED_TRACE(std::string(b.name));
+        Scene scene = *make_builtin_scene(b.name);
+        EXPECT_EQ(scene.name, b.name);
+        CompiledScene c = compile_ok(scene);
+        EXPECT_EQ(c.warnings.size(), 0u);
+        RenderSettings settings;
+        settings.width = 32;
+        settings.height = 18;
+        settings.max_depth = scene.defaults.max_depth;
+        RenderState state = make_render_state(settings);
+        ThreadPool pool(2);
+        ASSERT_TRUE(render_pass(pool, c, make_camera(scene.camera, 32, 18), settings, state, 4));
+        EXPECT_EQ(state.film.dropped_samples(), 0u);
+        double sum = 0;
+        for (float v : state.film.linear_rgb()) {
+            ASSERT_TRUE(std::isfinite(v));
+            sum += v;
+        }
+        EXPECT_GT(sum, 0.0);
+        EXPECT_EQ(state.film.total_samples(), 32u * 18u * 4u);
+    }
+}
+
+TEST(BuiltinScenes, MissingTextureFileIsAWarningAndMagenta) {
+    Scene s = *make_builtin_scene("earth");
+    s.textures[0].image_path = "/nonexistent/earth.jpg";
+    CompiledScene c = compile_ok(s);
+    ASSERT_EQ(c.warnings.size(), 1u);
+    EXPECT_NE(c.warnings[0].find("/nonexistent/earth.jpg"), std::string::npos);
+    ASSERT_EQ(c.images.size(), 1u);
+    EXPECT_EQ(eval_image(c.images[0], Vec2(0.1f, 0.9f)), Color(1, 0, 1));
+}
+
+TEST(BuiltinScenes, UnknownNameGivesNothing) { EXPECT_FALSE(make_builtin_scene("no-such-scene").has_value()); }
