@@ -1,6 +1,8 @@
 #include "film/film.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 namespace glint {
 
@@ -33,6 +35,20 @@ uint64_t Film::total_samples() const {
     uint64_t n = 0;
     for (const PixelAccum& p : m_pixels) n += p.count;
     return n;
+}
+
+double Film::mean_relative_error() const {
+    double total = 0.0;
+    size_t counted = 0;
+    for (const PixelAccum& p : m_pixels) {
+        if (p.count < 2) continue;
+        double n = p.count;
+        double mean = luminance(p.sum[0], p.sum[1], p.sum[2]) / n;
+        double variance = std::max(0.0, (p.luminance_sq_sum - n * mean * mean) / (n - 1.0));
+        total += std::sqrt(variance / n) / std::max(mean, 1e-3);
+        ++counted;
+    }
+    return counted ? total / static_cast<double>(counted) : std::numeric_limits<double>::infinity();
 }
 
 uint64_t Film::dropped_samples() const {

@@ -46,6 +46,10 @@ public:
     /// Mean radiance of every pixel, row-major from the top, 3 floats a pixel.
     std::vector<float> linear_rgb() const;
     uint64_t total_samples() const;
+    /// Mean over pixels of the relative standard error of each pixel's mean luminance (standard error over
+    /// max(mean, 1e-3)): an estimate of the noise left. Pixels with fewer than two samples are skipped;
+    /// infinity when none has two.
+    double mean_relative_error() const;
     uint64_t dropped_samples() const;
 
 private:

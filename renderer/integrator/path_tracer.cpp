@@ -1,11 +1,14 @@
 #include "integrator/path_tracer.h"
 
+#include <algorithm>
+
 namespace glint {
 
-Color trace_path(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng) {
+Color trace_path(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng, uint64_t* segments) {
     Color radiance(0.0f), throughput(1.0f);
     TextureResources resources = scene.texture_resources();
-    for (int depth = 0; depth < max_depth; ++depth) {
+    int depth = 0;
+    for (; depth < max_depth; ++depth) {
         ray.key = rng.next_u32();
         Hit hit;
         if (!scene.intersect(ray, ray_epsilon, infinity, &hit)) {
@@ -29,6 +32,7 @@ Color trace_path(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng) {
         ray.origin = sp.p;
         ray.direction = scatter.direction;
     }
+    if (segments) *segments += static_cast<uint64_t>(std::min(depth + 1, max_depth));
     return radiance;
 }
 

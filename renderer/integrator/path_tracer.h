@@ -11,6 +11,7 @@ inline constexpr float ray_epsilon = 1e-3f;
 
 /// Radiance arriving along `ray` (unit direction) with at most `max_depth` path segments; the last segment's
 /// emission counts but nothing beyond it (the books' `depth <= 0` cut-off). `rng` supplies every decision.
-Color trace_path(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng);
+/// `segments`, when given, is increased by the number of rays traced.
+Color trace_path(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng, uint64_t* segments = nullptr);
 
 }  // namespace glint

@@ -32,8 +32,12 @@ inline float max_component(Vec3 v) { return std::fmax(v.x, std::fmax(v.y, v.z));
 inline float min_component(Vec3 v) { return std::fmin(v.x, std::fmin(v.y, v.z)); }
 inline float radians(float degrees) { return degrees * (pi / 180.0f); }
 inline bool is_finite(Vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
-/// Rec. 709 luminance of a linear RGB colour.
-inline float luminance(Color c) { return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b; }
+/// Rec. 709 luminance of linear RGB, in any precision.
+template <class T>
+T luminance(T r, T g, T b) {
+    return T(0.2126) * r + T(0.7152) * g + T(0.0722) * b;
+}
+inline float luminance(Color c) { return luminance(c.r, c.g, c.b); }
 
 /// Unit vector along v, or `fallback` when v has (near) zero length.
 inline Vec3 safe_normalize(Vec3 v, Vec3 fallback = Vec3(0, 0, 1)) {

@@ -6,8 +6,20 @@
 
 namespace glint {
 namespace {
+
 constexpr int tile_size = 16;
+
+/// One radiance sample of pixel (x, y): every random decision comes from (seed, pixel, sample index).
+Color sample_pixel(const CompiledScene& scene, const Camera& camera, const RenderSettings& settings, int x, int y,
+                   uint64_t pixel, uint64_t sample, uint64_t* rays) {
+    Rng rng = make_sample_rng(settings.seed, pixel, sample);
+    Vec2 film_pos(static_cast<float>(x) + rng.next_float(), static_cast<float>(y) + rng.next_float());
+    Vec2 lens(rng.next_float(), rng.next_float());
+    float time = rng.next_float();
+    return trace_path(scene, generate_ray(camera, film_pos, lens, time), settings.max_depth, rng, rays);
 }
+
+}  // namespace
 
 RenderState make_render_state(const RenderSettings& settings) {
     return RenderState{Film(settings.width, settings.height), 0};
@@ -37,18 +49,14 @@ bool render_pass(ThreadPool& pool, const CompiledScene& scene, const Camera& cam
         }
         int x0 = (tile % tiles_x) * tile_size, y0 = (tile / tiles_x) * tile_size;
         int x1 = std::min(x0 + tile_size, film.width()), y1 = std::min(y0 + tile_size, film.height());
+        uint64_t rays = 0;
         for (int y = y0; y < y1; ++y)
             for (int x = x0; x < x1; ++x) {
                 uint64_t pixel = static_cast<uint64_t>(y) * film.width() + x;
-                for (int s = first; s < first + count; ++s) {
-                    Rng rng = make_sample_rng(settings.seed, pixel, static_cast<uint64_t>(s));
-                    Vec2 film_pos(static_cast<float>(x) + rng.next_float(), static_cast<float>(y) + rng.next_float());
-                    Vec2 lens(rng.next_float(), rng.next_float());
-                    float time = rng.next_float();
-                    Ray ray = generate_ray(camera, film_pos, lens, time);
-                    film.add_sample(x, y, trace_path(scene, ray, settings.max_depth, rng));
-                }
+                for (int s = first; s < first + count; ++s)
+                    film.add_sample(x, y, sample_pixel(scene, camera, settings, x, y, pixel, static_cast<uint64_t>(s), &rays));
             }
+        if (control.rays) *control.rays += rays;
         int done = ++tiles_done;
         if (control.progress) {
             std::lock_guard lock(progress_mutex);
@@ -58,6 +66,33 @@ bool render_pass(ThreadPool& pool, const CompiledScene& scene, const Camera& cam
     if (cancelled) return false;
     state.samples += count;
     return true;
+}
+
+bool render_preview(ThreadPool& pool, const CompiledScene& scene, const Camera& camera, const RenderSettings& settings,
+                    int block, float exposure, std::vector<uint8_t>& rgb8, const PassControl& control) {
+    const int w = settings.width, h = settings.height;
+    rgb8.resize(static_cast<size_t>(w) * h * 3);
+    const int blocks_x = (w + block - 1) / block, blocks_y = (h + block - 1) / block;
+    std::atomic<bool> cancelled{false};
+    pool.parallel_for(blocks_y, [&](int by) {
+        if (control.cancel && control.cancel->load(std::memory_order_relaxed)) {
+            cancelled = true;
+            return;
+        }
+        uint64_t rays = 0;
+        for (int bx = 0; bx < blocks_x; ++bx) {
+            int x0 = bx * block, y0 = by * block;
+            int x1 = std::min(x0 + block, w), y1 = std::min(y0 + block, h);
+            int cx = (x0 + x1 - 1) / 2, cy = (y0 + y1 - 1) / 2;
+            Color c = sample_pixel(scene, camera, settings, cx, cy, static_cast<uint64_t>(cy) * w + cx, 0, &rays);
+            uint8_t px[3] = {tonemap_channel(c.r, exposure), tonemap_channel(c.g, exposure), tonemap_channel(c.b, exposure)};
+            if (!is_finite(c)) px[0] = px[1] = px[2] = 0;
+            for (int y = y0; y < y1; ++y)
+                for (int x = x0; x < x1; ++x) std::copy_n(px, 3, rgb8.data() + (static_cast<size_t>(y) * w + x) * 3);
+        }
+        if (control.rays) *control.rays += rays;
+    });
+    return !cancelled;
 }
 
 std::vector<uint8_t> resolve_display(const RenderState& state, float exposure) {

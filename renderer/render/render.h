@@ -36,6 +36,7 @@ void reset(RenderState& state);
 struct PassControl {
     const std::atomic<bool>* cancel = nullptr;
     std::function<void(double fraction)> progress;
+    std::atomic<uint64_t>* rays = nullptr;  ///< when given, increased by the number of rays traced
 };
 
 /// Adds samples [state.samples, state.samples + count) to every pixel, in tiles over the pool's threads.
@@ -43,6 +44,12 @@ struct PassControl {
 /// count or pass split. Returns false when cancelled, in which case the state is part-updated: reset it.
 bool render_pass(ThreadPool& pool, const CompiledScene& scene, const Camera& camera, const RenderSettings& settings,
                  RenderState& state, int count, const PassControl& control = {});
+
+/// A quick look for interactive display only, never accumulated: one sample per `block` x `block` square
+/// of pixels (the sample index is 0, the pixel the square's centre), its tone-mapped colour filling the
+/// square in `rgb8` (width x height x 3). Returns false when cancelled.
+bool render_preview(ThreadPool& pool, const CompiledScene& scene, const Camera& camera, const RenderSettings& settings,
+                    int block, float exposure, std::vector<uint8_t>& rgb8, const PassControl& control = {});
 
 /// Display pixels (8-bit RGB, the books' gamma-2 tone map) of the state's current means.
 std::vector<uint8_t> resolve_display(const RenderState& state, float exposure = 1.0f);

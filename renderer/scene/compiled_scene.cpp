@@ -178,6 +178,20 @@ Color CompiledScene::eval_background(Vec3 direction) const {
     return (1.0f - a) * Color(1.0f) + a * Color(0.5f, 0.7f, 1.0f);
 }
 
+ObjectRef CompiledScene::object_of(const Hit& hit) const {
+    if (hit.instance == plane_hit) return {planes[hit.prim].group, planes[hit.prim].object, plane_hit};
+    const Blas& blas = blases[instances[hit.instance].blas];
+    return {blas.group, blas.prim_object[hit.prim], hit.instance};
+}
+
+void CompiledScene::set_object_density(uint32_t group, uint32_t object, float density) {
+    for (Blas& blas : blases) {
+        if (blas.group != group) continue;
+        for (size_t i = 0; i < blas.prims.size(); ++i)
+            if (blas.prim_object[i] == object && blas.prims[i].density > 0.0f) blas.prims[i].density = density;
+    }
+}
+
 size_t CompiledScene::primitive_count() const {
     size_t n = planes.size();
     for (const InstancePrim& inst : instances) n += blases[inst.blas].prims.size();
@@ -382,6 +396,8 @@ private:
                 p.tangent = frame.s;
                 p.bitangent = frame.t;
                 p.material = object.material;
+                p.group = group_index;
+                p.object = static_cast<uint32_t>(i);
                 m_out.planes.push_back(p);
             } else {
                 has_bounded = true;
@@ -392,7 +408,7 @@ private:
         if (has_bounded) {
             if (m_blas_of_group[group_index] < 0) {
                 m_blas_of_group[group_index] = static_cast<int>(m_out.blases.size());
-                m_out.blases.push_back(build_blas(group));
+                m_out.blases.push_back(build_blas(group_index));
             }
             InstancePrim inst;
             inst.world_from_object = world_from_group;
@@ -419,9 +435,12 @@ private:
         return true;
     }
 
-    Blas build_blas(const Group& group) {
+    Blas build_blas(uint32_t group_index) {
+        const Group& group = m_scene.groups[group_index];
         Blas blas;
-        for (const Object& object : group.objects) {
+        blas.group = group_index;
+        for (uint32_t object_index = 0; object_index < group.objects.size(); ++object_index) {
+            const Object& object = group.objects[object_index];
             bool medium = object.density > 0.0f;
             if (const auto* s = std::get_if<SphereShape>(&object.shape)) {
                 Sphere sphere{s->center, s->center1 ? *s->center1 - s->center : Vec3(0.0f), s->radius};
@@ -443,6 +462,7 @@ private:
                     }
                 }
             }
+            blas.prim_object.resize(blas.prims.size(), object_index);
         }
         std::vector<Aabb> bounds;
         bounds.reserve(blas.prims.size());

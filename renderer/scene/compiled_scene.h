@@ -30,7 +30,9 @@ struct Primitive {
 
 /// The primitives of one group in the group's own (object) space, under their BVH.
 struct Blas {
+    uint32_t group = 0;  ///< the description group it was built from
     std::vector<Primitive> prims;
+    std::vector<uint32_t> prim_object;  ///< per primitive: index of its object in the group (a box gives six)
     std::vector<Sphere> spheres;
     std::vector<QuadPrim> quads;
     std::vector<Aabb> boxes;
@@ -48,7 +50,9 @@ struct PlanePrim {
     Plane plane;  ///< world space, unit normal
     Vec3 tangent, bitangent;  ///< unit, spanning the plane; texture uv are coordinates along them
     uint32_t material = 0;
+    uint32_t group = 0, object = 0;  ///< where it comes from in the description
 };
+
 
 /// What a scene uses, so that the core can skip whatever it does not need.
 struct SceneFeatures {
@@ -69,6 +73,14 @@ struct Hit {
     Vec2 uv{0.0f};
 };
 inline constexpr uint32_t plane_hit = ~0u;
+
+/// Which object of the description a hit belongs to, and in which placement of its group.
+struct ObjectRef {
+    uint32_t group = 0;
+    uint32_t object = 0;
+    uint32_t instance = 0;  ///< index into CompiledScene::instances, or plane_hit for planes
+    bool operator==(const ObjectRef&) const = default;
+};
 
 class CompiledScene {
 public:
@@ -95,6 +107,11 @@ public:
     /// Radiance of a ray that escapes the scene along `direction`.
     Color eval_background(Vec3 direction) const;
     TextureResources texture_resources() const { return {images, perlin_tables}; }
+    /// The description object a hit belongs to.
+    ObjectRef object_of(const Hit& hit) const;
+    /// Sets the density of every primitive made from (group, object) in place, without rebuilding anything.
+    /// Only meaningful for media (density > 0 stays > 0: a surface cannot become a medium this way).
+    void set_object_density(uint32_t group, uint32_t object, float density);
     /// Total number of primitives over all instances and planes.
     size_t primitive_count() const;
 };
