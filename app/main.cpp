@@ -2,14 +2,31 @@
 
 #include "cli.h"
 
+#ifdef GLINT_HAVE_VIEWER
+#include "viewer/viewer.h"
+#endif
+
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <regex>
 
 int main(int argc, char** argv) {
     using namespace glint::app;
     CLI::App app{"Glint: a progressive CPU path tracer for the scenes of \"Ray Tracing in One Weekend\"", "glint"};
     app.require_subcommand(0, 1);
+    app.footer("With no subcommand, glint opens the interactive viewer.");
+
+    std::string view_scene = "cover", view_size = "1280x720", screenshot_dir = ".", screenshot;
+    uint64_t view_seed = 0;
+    int view_threads = 0, exit_after_spp = 0;
+    app.add_option("--scene", view_scene, "Viewer: built-in scene name or a .json scene file (default cover)");
+    app.add_option("--size", view_size, "Viewer: render and window size, WxH (default 1280x720)");
+    app.add_option("--seed", view_seed, "Viewer: random seed (default 0)");
+    app.add_option("--threads", view_threads, "Viewer: render threads (default: all hardware threads)");
+    app.add_option("--screenshot-dir", screenshot_dir, "Viewer: folder for F12 screenshots (default: the working directory)");
+    app.add_option("--exit-after-spp", exit_after_spp, "Viewer: render to N samples per pixel at full resolution, then exit");
+    app.add_option("--screenshot", screenshot, "Viewer: with --exit-after-spp, write the final image here (.png or .pfm)");
 
     app.add_subcommand("scenes", "List the built-in scenes");
 
@@ -44,10 +61,37 @@ int main(int argc, char** argv) {
     if (app.got_subcommand(render_cmd)) return run_render(render);
     if (app.got_subcommand(export_cmd)) return run_export(exp);
 
-    // The interactive viewer lands with its own issue; until then the default renders the cover scene.
-    std::fprintf(stderr, "glint: the interactive viewer is coming; rendering 'cover' to glint-cover.png instead\n");
-    RenderOptions cover;
-    cover.scene = "cover";
-    cover.out = "glint-cover.png";
-    return run_render(cover);
+    std::smatch m;
+    if (!std::regex_match(view_size, m, std::regex("([0-9]{1,5})x([0-9]{1,5})")) || std::stoi(m[1]) <= 0 || std::stoi(m[2]) <= 0) {
+        std::fprintf(stderr, "glint: error: --size: expected WxH with positive integers, such as 1280x720, got '%s'\n",
+                     view_size.c_str());
+        return exit_usage;
+    }
+    if (view_threads < 0) {
+        std::fprintf(stderr, "glint: error: --threads must be a positive integer, got %d\n", view_threads);
+        return exit_usage;
+    }
+    if (exit_after_spp < 0) {
+        std::fprintf(stderr, "glint: error: --exit-after-spp must be a positive integer, got %d\n", exit_after_spp);
+        return exit_usage;
+    }
+    if (!screenshot.empty() && exit_after_spp == 0) {
+        std::fprintf(stderr, "glint: error: --screenshot needs --exit-after-spp N\n");
+        return exit_usage;
+    }
+#ifdef GLINT_HAVE_VIEWER
+    glint::viewer::ViewerOptions options;
+    options.scene = view_scene;
+    options.width = std::stoi(m[1]);
+    options.height = std::stoi(m[2]);
+    options.seed = view_seed;
+    options.threads = view_threads;
+    options.screenshot_dir = screenshot_dir;
+    options.exit_after_spp = exit_after_spp;
+    options.screenshot = screenshot;
+    return glint::viewer::run_viewer(options);
+#else
+    std::fprintf(stderr, "glint: this build has no viewer (GLFW, ImGui or glad was not found); use `glint render`\n");
+    return exit_usage;
+#endif
 }

@@ -63,8 +63,9 @@ uint8_t tonemap_channel(float linear, float exposure) {
     return static_cast<uint8_t>(256.0f * std::clamp(g, 0.0f, 0.999f));
 }
 
-std::vector<uint8_t> tonemap_srgb8(const Film& film, float exposure) {
-    std::vector<float> rgb = film.linear_rgb();
+std::vector<uint8_t> tonemap_srgb8(const Film& film, float exposure) { return tonemap_srgb8(film.linear_rgb(), exposure); }
+
+std::vector<uint8_t> tonemap_srgb8(const std::vector<float>& rgb, float exposure) {
     std::vector<uint8_t> out(rgb.size());
     for (size_t i = 0; i < rgb.size(); ++i) out[i] = tonemap_channel(rgb[i], exposure);
     return out;

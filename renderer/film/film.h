@@ -62,5 +62,7 @@ private:
 uint8_t tonemap_channel(float linear, float exposure = 1.0f);
 /// 8-bit RGB display pixels of the film's means, row-major from the top.
 std::vector<uint8_t> tonemap_srgb8(const Film& film, float exposure = 1.0f);
+/// The same for linear RGB floats, 3 a pixel.
+std::vector<uint8_t> tonemap_srgb8(const std::vector<float>& rgb, float exposure = 1.0f);
 
 }  // namespace glint

@@ -69,9 +69,9 @@ bool render_pass(ThreadPool& pool, const CompiledScene& scene, const Camera& cam
 }
 
 bool render_preview(ThreadPool& pool, const CompiledScene& scene, const Camera& camera, const RenderSettings& settings,
-                    int block, float exposure, std::vector<uint8_t>& rgb8, const PassControl& control) {
+                    int block, std::vector<float>& rgb, const PassControl& control) {
     const int w = settings.width, h = settings.height;
-    rgb8.resize(static_cast<size_t>(w) * h * 3);
+    rgb.resize(static_cast<size_t>(w) * h * 3);
     const int blocks_x = (w + block - 1) / block, blocks_y = (h + block - 1) / block;
     std::atomic<bool> cancelled{false};
     pool.parallel_for(blocks_y, [&](int by) {
@@ -85,14 +85,35 @@ bool render_preview(ThreadPool& pool, const CompiledScene& scene, const Camera& 
             int x1 = std::min(x0 + block, w), y1 = std::min(y0 + block, h);
             int cx = (x0 + x1 - 1) / 2, cy = (y0 + y1 - 1) / 2;
             Color c = sample_pixel(scene, camera, settings, cx, cy, static_cast<uint64_t>(cy) * w + cx, 0, &rays);
-            uint8_t px[3] = {tonemap_channel(c.r, exposure), tonemap_channel(c.g, exposure), tonemap_channel(c.b, exposure)};
-            if (!is_finite(c)) px[0] = px[1] = px[2] = 0;
+            if (!is_finite(c)) c = Color(0.0f);
             for (int y = y0; y < y1; ++y)
-                for (int x = x0; x < x1; ++x) std::copy_n(px, 3, rgb8.data() + (static_cast<size_t>(y) * w + x) * 3);
+                for (int x = x0; x < x1; ++x) {
+                    float* px = rgb.data() + (static_cast<size_t>(y) * w + x) * 3;
+                    px[0] = c.r;
+                    px[1] = c.g;
+                    px[2] = c.b;
+                }
         }
         if (control.rays) *control.rays += rays;
     });
     return !cancelled;
+}
+
+std::vector<ObjectRef> render_object_ids(ThreadPool& pool, const CompiledScene& scene, const Camera& camera, int width,
+                                         int height) {
+    std::vector<ObjectRef> ids(static_cast<size_t>(width) * height);
+    pool.parallel_for(height, [&](int y) {
+        for (int x = 0; x < width; ++x) {
+            Ray ray = generate_ray(camera, Vec2(x + 0.5f, y + 0.5f), Vec2(0.5f), 0.0f);
+            ray.origin = camera.origin;
+            ray.time = camera.shutter_open;
+            Hit hit;
+            ObjectRef ref{0, 0, no_object};
+            if (scene.intersect(ray, 1e-3f, infinity, &hit) && !scene.is_medium_hit(hit)) ref = scene.object_of(hit);
+            ids[static_cast<size_t>(y) * width + x] = ref;
+        }
+    });
+    return ids;
 }
 
 std::vector<uint8_t> resolve_display(const RenderState& state, float exposure) {

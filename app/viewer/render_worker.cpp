@@ -1,0 +1,139 @@
+#include "viewer/render_worker.h"
+
+#include <chrono>
+
+namespace glint::viewer {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr int preview_blocks[] = {8, 4, 2};
+
+}  // namespace
+
+RenderWorker::RenderWorker() : m_thread([this] { run(); }) {}
+
+RenderWorker::~RenderWorker() {
+    {
+        std::lock_guard lock(m_mutex);
+        m_stop = true;
+    }
+    m_cancel = true;
+    m_wake.notify_all();
+    m_thread.join();
+}
+
+uint64_t RenderWorker::submit(RenderJob job) {
+    std::lock_guard lock(m_mutex);
+    m_pending = std::move(job);
+    m_has_pending = true;
+    m_cancel = true;
+    m_wake.notify_all();
+    return ++m_job_number;
+}
+
+bool RenderWorker::take_frame(Frame& out) {
+    std::lock_guard lock(m_frame_mutex);
+    if (m_frame.version <= out.version) return false;
+    out = m_frame;
+    return true;
+}
+
+void RenderWorker::publish(Frame& frame) {
+    std::lock_guard lock(m_frame_mutex);
+    frame.version = m_frame.version + 1;
+    m_frame = frame;
+}
+
+void RenderWorker::run() {
+    RenderJob job;
+    uint64_t job_number = 0;
+    std::unique_ptr<ThreadPool> pool;
+    RenderState state;
+    Camera camera{};
+    Frame frame;
+    std::shared_ptr<const std::vector<ObjectRef>> ids;
+    size_t preview_stage = 0;
+    bool have_job = false;
+    Clock::time_point started;
+    std::atomic<uint64_t> rays{0};
+
+    for (;;) {
+        {
+            std::unique_lock lock(m_mutex);
+            bool done = have_job && (job.paused || (job.spp_target > 0 && state.samples >= job.spp_target &&
+                                                    preview_stage >= std::size(preview_blocks)));
+            if (done || !have_job) {
+                if (have_job && !frame.idle) {
+                    frame.idle = true;
+                    publish(frame);
+                }
+                m_wake.wait(lock, [&] { return m_stop || m_has_pending; });
+            }
+            if (m_stop) return;
+            if (m_has_pending) {
+                bool keep_ids = !m_pending.geometry_or_camera_changed && ids &&
+                                m_pending.settings.width == job.settings.width && m_pending.settings.height == job.settings.height;
+                job = std::move(m_pending);
+                m_has_pending = false;
+                m_cancel = false;
+                job_number = m_job_number;
+                have_job = true;
+                if (!keep_ids) ids.reset();
+                // Apply the job to the scene the worker owns: tables in place, nothing rebuilt.
+                job.scene->materials = job.materials;
+                job.scene->textures = job.textures;
+                for (const RenderJob::Density& d : job.densities) job.scene->set_object_density(d.group, d.object, d.density);
+                if (!pool || pool->thread_count() != job.threads) pool = std::make_unique<ThreadPool>(job.threads);
+                if (state.film.width() != job.settings.width || state.film.height() != job.settings.height)
+                    state = make_render_state(job.settings);
+                else
+                    reset(state);
+                camera = make_camera(job.camera, job.settings.width, job.settings.height);
+                preview_stage = 0;
+                started = Clock::now();
+                rays = 0;
+                frame = Frame{};
+                frame.job = job_number;
+                frame.width = job.settings.width;
+                frame.height = job.settings.height;
+                frame.object_ids = ids;
+            }
+        }
+
+        PassControl control;
+        control.cancel = &m_cancel;
+        control.rays = &rays;
+        bool completed;
+        if (preview_stage < std::size(preview_blocks)) {
+            int block = preview_blocks[preview_stage];
+            completed = render_preview(*pool, *job.scene, camera, job.settings, block, frame.rgb, control);
+            if (completed) {
+                frame.preview_block = block;
+                ++preview_stage;
+            }
+        } else {
+            completed = render_pass(*pool, *job.scene, camera, job.settings, state, 1, control);
+            if (completed) {
+                frame.rgb = state.film.linear_rgb();
+                frame.preview_block = 0;
+                frame.spp = state.samples;
+                frame.relative_error = state.film.mean_relative_error();
+            }
+        }
+        if (!completed) continue;  // a new job arrived: pick it up
+        frame.seconds = std::chrono::duration<double>(Clock::now() - started).count();
+        double pixels = static_cast<double>(job.settings.width) * job.settings.height;
+        frame.samples_per_second = frame.spp * pixels / std::max(frame.seconds, 1e-9);
+        frame.rays_per_second = rays.load() / std::max(frame.seconds, 1e-9);
+        frame.idle = false;
+        publish(frame);
+        // The object-id image waits until the first preview is up, so the picture answers first.
+        if (!ids && !m_cancel) {
+            ids = std::make_shared<const std::vector<ObjectRef>>(
+                render_object_ids(*pool, *job.scene, camera, job.settings.width, job.settings.height));
+            frame.object_ids = ids;
+        }
+    }
+}
+
+}  // namespace glint::viewer

@@ -1,0 +1,668 @@
+#include "viewer/viewer.h"
+
+#include "film/image_io.h"
+#include "scene/builtin_scenes.h"
+#include "sceneio/scene_json.h"
+#include "viewer/camera_controller.h"
+#include "viewer/render_worker.h"
+#include "viewer/screenshot_name.h"
+
+// glad before GLFW, so that GLFW does not pull in the system GL header.
+#include <glad/gl.h>
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <imgui_stdlib.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <deque>
+#include <thread>
+
+namespace glint::viewer {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+const char* const material_type_names[] = {"lambertian", "metal", "dielectric", "diffuse_light", "isotropic"};
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+Result<Scene> load_any_scene(const std::string& arg) {
+    if (ends_with(arg, ".json") || arg.find('/') != std::string::npos) return load_scene_json(arg);
+    if (std::optional<Scene> s = make_builtin_scene(arg)) return std::move(*s);
+    std::string known;
+    for (const BuiltinScene& b : builtin_scenes()) known += (known.empty() ? "" : ", ") + std::string(b.name);
+    return Error{"unknown scene '" + arg + "' (known: " + known + "; or a .json scene file)"};
+}
+
+std::string local_timestamp() {
+    std::time_t now = std::time(nullptr);
+    std::tm tm{};
+    localtime_r(&now, &tm);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", &tm);
+    return buf;
+}
+
+class Viewer {
+public:
+    Viewer(const ViewerOptions& options, GLFWwindow* window) : m_options(options), m_window(window) {
+        m_settings.width = options.width;
+        m_settings.height = options.height;
+        m_settings.seed = options.seed;
+        m_threads = options.threads > 0 ? options.threads : ThreadPool::hardware_threads();
+        m_spp_target = options.exit_after_spp;
+        glGenTextures(1, &m_image_texture);
+        glGenTextures(1, &m_overlay_texture);
+        for (GLuint t : {m_image_texture, m_overlay_texture}) {
+            glBindTexture(GL_TEXTURE_2D, t);
+            glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+            glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);  // preview blocks stay crisp
+            glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+            glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        }
+    }
+
+    ~Viewer() {
+        glDeleteTextures(1, &m_image_texture);
+        glDeleteTextures(1, &m_overlay_texture);
+    }
+
+    /// Loads a scene and starts rendering it; on failure keeps the current one and says why.
+    bool open_scene(const std::string& arg) {
+        Result<Scene> scene = load_any_scene(arg);
+        if (!scene) return fail(scene.error());
+        Result<CompiledScene> compiled = compile_scene(*scene);
+        if (!compiled) return fail(arg + ": " + compiled.error());
+        m_scene = std::move(scene).value();
+        m_pick = std::move(compiled).value();
+        m_render_scene = std::make_shared<CompiledScene>(m_pick);
+        m_scene_arg = arg;
+        m_settings.max_depth = m_scene.defaults.max_depth;
+        m_camera = m_scene.camera;
+        m_controller.reset(m_camera);
+        m_selected.reset();
+        m_status = "opened " + (m_scene.name.empty() ? arg : m_scene.name);
+        for (const std::string& w : m_pick.warnings) m_status += "; warning: " + w;
+        m_error_history.clear();
+        submit(true);
+        return true;
+    }
+
+    /// Runs until the window closes (or the --exit-after-spp target is reached); returns the exit status.
+    int run() {
+        auto last = Clock::now();
+        while (!glfwWindowShouldClose(m_window)) {
+            auto frame_start = Clock::now();
+            float dt = std::chrono::duration<float>(frame_start - last).count();
+            last = frame_start;
+            glfwPollEvents();
+            ImGui_ImplOpenGL3_NewFrame();
+            ImGui_ImplGlfw_NewFrame();
+            ImGui::NewFrame();
+
+            update_frame();
+            handle_input(dt);
+            draw_image();
+            draw_panels();
+            if (m_show_help) draw_help();
+            draw_status();
+
+            ImGui::Render();
+            int fb_w, fb_h;
+            glfwGetFramebufferSize(m_window, &fb_w, &fb_h);
+            glViewport(0, 0, fb_w, fb_h);
+            glClearColor(0.08f, 0.08f, 0.08f, 1.0f);
+            glClear(GL_COLOR_BUFFER_BIT);
+            ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+            glfwSwapBuffers(m_window);
+            ++m_frames_drawn;
+
+            if (m_options.exit_after_spp > 0 && m_frame.job == m_job && m_frame.spp >= m_options.exit_after_spp)
+                return finish_exit_after_spp();
+            // A frame limiter: under Xvfb swaps do not wait for a display, and the render threads want the CPU.
+            auto elapsed = Clock::now() - frame_start;
+            auto budget = std::chrono::microseconds(1000000 / 120);
+            if (elapsed < budget) std::this_thread::sleep_for(budget - elapsed);
+        }
+        return 0;
+    }
+
+private:
+    bool fail(const std::string& message) {
+        m_status = "error: " + message;
+        std::fprintf(stderr, "glint: %s\n", message.c_str());
+        return false;
+    }
+
+    /// Sends the current description, camera and settings to the worker, restarting the accumulation.
+    void submit(bool geometry_or_camera_changed) {
+        RenderJob job;
+        job.scene = m_render_scene;
+        for (const MaterialDesc& m : m_scene.materials) job.materials.push_back(m.params);
+        job.textures = m_pick.textures;  // resolved image and Perlin indices, with the editable values below
+        for (size_t i = 0; i < job.textures.size() && i < m_scene.textures.size(); ++i) {
+            const Texture& d = m_scene.textures[i].params;
+            job.textures[i].color = d.color;
+            job.textures[i].scale = d.scale;
+            job.textures[i].even = d.even;
+            job.textures[i].odd = d.odd;
+        }
+        for (uint32_t g = 0; g < m_scene.groups.size(); ++g)
+            for (uint32_t o = 0; o < m_scene.groups[g].objects.size(); ++o)
+                if (m_scene.groups[g].objects[o].density > 0.0f)
+                    job.densities.push_back({g, o, m_scene.groups[g].objects[o].density});
+        job.camera = m_camera;
+        job.settings = m_settings;
+        job.spp_target = m_spp_target;
+        job.threads = m_threads;
+        job.paused = m_paused;
+        job.geometry_or_camera_changed = geometry_or_camera_changed;
+        m_job = m_worker.submit(std::move(job));
+        m_change_time = Clock::now();
+        m_first_change_frame_pending = true;
+    }
+
+    void update_frame() {
+        if (!m_worker.take_frame(m_frame)) {
+            if (m_exposure != m_shown_exposure) upload_image();
+            return;
+        }
+        if (m_frame.job == m_job && m_first_change_frame_pending) {
+            m_last_response_ms = std::chrono::duration<double, std::milli>(Clock::now() - m_change_time).count();
+            m_first_change_frame_pending = false;
+        }
+        upload_image();
+        if (m_frame.spp > 0 && m_frame.spp != m_last_plotted_spp) {
+            m_last_plotted_spp = m_frame.spp;
+            m_error_history.push_back(static_cast<float>(m_frame.relative_error));
+            m_rate_history.push_back(static_cast<float>(m_frame.samples_per_second * 1e-6));
+            while (m_error_history.size() > 200) m_error_history.pop_front();
+            while (m_rate_history.size() > 200) m_rate_history.pop_front();
+        }
+        if (m_frame.object_ids != m_overlay_ids) rebuild_overlay();
+    }
+
+    void upload_image() {
+        if (m_frame.rgb.empty()) return;
+        m_shown_exposure = m_exposure;
+        m_display = tonemap_srgb8(m_frame.rgb, m_exposure);
+        glBindTexture(GL_TEXTURE_2D, m_image_texture);
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        if (m_texture_w != m_frame.width || m_texture_h != m_frame.height) {
+            m_texture_w = m_frame.width;
+            m_texture_h = m_frame.height;
+            glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, m_frame.width, m_frame.height, 0, GL_RGB, GL_UNSIGNED_BYTE, m_display.data());
+        } else {
+            glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, m_frame.width, m_frame.height, GL_RGB, GL_UNSIGNED_BYTE, m_display.data());
+        }
+    }
+
+    /// An outline around the selected object, and a light tint over it, from the worker's object-id image.
+    void rebuild_overlay() {
+        m_overlay_ids = m_frame.object_ids;
+        m_overlay_valid = false;
+        if (!m_overlay_ids || !m_selected || m_overlay_ids->size() != static_cast<size_t>(m_frame.width) * m_frame.height)
+            return;
+        const int w = m_frame.width, h = m_frame.height;
+        const std::vector<ObjectRef>& ids = *m_overlay_ids;
+        std::vector<uint8_t> rgba(static_cast<size_t>(w) * h * 4, 0);
+        auto selected_at = [&](int x, int y) {
+            x = std::clamp(x, 0, w - 1);
+            y = std::clamp(y, 0, h - 1);
+            return ids[static_cast<size_t>(y) * w + x] == *m_selected;
+        };
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                if (!selected_at(x, y)) continue;
+                bool edge = false;
+                for (int d = 1; d <= 2 && !edge; ++d)
+                    edge = !selected_at(x - d, y) || !selected_at(x + d, y) || !selected_at(x, y - d) || !selected_at(x, y + d);
+                uint8_t* p = rgba.data() + (static_cast<size_t>(y) * w + x) * 4;
+                p[0] = 255;
+                p[1] = edge ? 160 : 200;
+                p[2] = edge ? 0 : 80;
+                p[3] = edge ? 255 : 40;
+            }
+        glBindTexture(GL_TEXTURE_2D, m_overlay_texture);
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+        m_overlay_valid = true;
+    }
+
+    /// Where the image sits in the window: fitted, centred, aspect kept.
+    void image_rect(ImVec2& origin, float& scale) const {
+        ImVec2 size = ImGui::GetIO().DisplaySize;
+        float w = static_cast<float>(std::max(m_settings.width, 1)), h = static_cast<float>(std::max(m_settings.height, 1));
+        scale = std::min(size.x / w, size.y / h);
+        origin = ImVec2((size.x - w * scale) * 0.5f, (size.y - h * scale) * 0.5f);
+    }
+
+    void draw_image() {
+        if (m_texture_w == 0) return;
+        ImVec2 origin;
+        float scale;
+        image_rect(origin, scale);
+        ImVec2 end(origin.x + m_settings.width * scale, origin.y + m_settings.height * scale);
+        ImDrawList* dl = ImGui::GetBackgroundDrawList();
+        dl->AddImage(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(m_image_texture)), origin, end);
+        if (m_overlay_valid) dl->AddImage(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(m_overlay_texture)), origin, end);
+    }
+
+    /// The pixel under a window position, if it is inside the image.
+    std::optional<Vec2> pixel_at(ImVec2 pos) const {
+        ImVec2 origin;
+        float scale;
+        image_rect(origin, scale);
+        Vec2 p((pos.x - origin.x) / scale, (pos.y - origin.y) / scale);
+        if (p.x < 0 || p.y < 0 || p.x >= m_settings.width || p.y >= m_settings.height) return std::nullopt;
+        return p;
+    }
+
+    /// The closest hit of the pinhole ray through a pixel, on the UI's own copy of the scene.
+    bool pick(Vec2 pixel, Hit* hit, Ray* ray) const {
+        Camera cam = make_camera(m_camera, m_settings.width, m_settings.height);
+        *ray = generate_ray(cam, pixel, Vec2(0.5f), 0.0f);
+        ray->origin = cam.origin;
+        ray->time = cam.shutter_open;
+        return m_pick.intersect(*ray, 1e-3f, infinity, hit);
+    }
+
+    void click(Vec2 pixel, bool ctrl) {
+        Hit hit;
+        Ray ray;
+        bool found = pick(pixel, &hit, &ray);
+        if (ctrl) {
+            if (!found) {
+                m_status = "focus: nothing under the cursor";
+                return;
+            }
+            Vec3 forward = normalize(m_camera.look_at - m_camera.look_from);
+            float distance = dot(ray.at(hit.t) - m_camera.look_from, forward);
+            if (distance > 0.0f) {
+                m_camera.focus_distance = distance;
+                m_status = "focus distance set to " + std::to_string(distance);
+                submit(true);
+            }
+            return;
+        }
+        if (!found) {
+            m_selected.reset();
+            m_status = "selection cleared";
+        } else {
+            m_selected = m_pick.object_of(hit);
+            if (m_pick.is_medium_hit(hit)) m_selected->instance = no_object;  // media have no outline
+            const Object& o = m_scene.groups[m_selected->group].objects[m_selected->object];
+            m_status = "selected object " + std::to_string(m_selected->object) + " of group '" +
+                       m_scene.groups[m_selected->group].name + "', material " + std::to_string(o.material);
+        }
+        rebuild_overlay();
+    }
+
+    void handle_input(float dt) {
+        ImGuiIO& io = ImGui::GetIO();
+        CameraInput in;
+        if (!io.WantCaptureKeyboard) {
+            auto down = [&](int key) { return glfwGetKey(m_window, key) == GLFW_PRESS; };
+            in.forward = down(GLFW_KEY_W);
+            in.back = down(GLFW_KEY_S);
+            in.left = down(GLFW_KEY_A);
+            in.right = down(GLFW_KEY_D);
+            in.down = down(GLFW_KEY_Q);
+            in.up = down(GLFW_KEY_E);
+            in.fast = down(GLFW_KEY_LEFT_SHIFT) || down(GLFW_KEY_RIGHT_SHIFT);
+            if (ImGui::IsKeyPressed(GLFW_KEY_TAB, false)) m_controller.toggle_mode();
+            if (ImGui::IsKeyPressed(GLFW_KEY_R, false)) {
+                m_camera = m_scene.camera;
+                m_controller.reset(m_camera);
+                m_status = "camera reset to the scene's";
+                submit(true);
+            }
+            if (ImGui::IsKeyPressed(GLFW_KEY_F12, false)) save_screenshot();
+            if (ImGui::IsKeyPressed(GLFW_KEY_F1, false)) m_show_help = !m_show_help;
+            for (ImWchar c : io.InputQueueCharacters)
+                if (c == '?') m_show_help = !m_show_help;
+            if (ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false)) m_show_help = false;
+        }
+        ImVec2 mouse = io.MousePos;
+        if (!io.WantCaptureMouse) {
+            if (ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
+                m_left_press = mouse;
+                m_left_dragging = false;
+                m_left_pressed_on_image = true;
+            }
+            if (io.MouseWheel != 0.0f) in.scroll = io.MouseWheel;
+        }
+        if (!ImGui::IsMouseDown(ImGuiMouseButton_Left) && !ImGui::IsMouseReleased(ImGuiMouseButton_Left))
+            m_left_pressed_on_image = false;
+        if (m_left_pressed_on_image && ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
+            float dx = mouse.x - m_left_press.x, dy = mouse.y - m_left_press.y;
+            if (dx * dx + dy * dy > 16.0f) m_left_dragging = true;
+            if (m_left_dragging && m_controller.mode() == CameraController::Mode::orbit) {
+                in.orbiting = true;
+                in.mouse_delta = Vec2(io.MouseDelta.x, io.MouseDelta.y);
+            }
+        }
+        if (m_left_pressed_on_image && ImGui::IsMouseReleased(ImGuiMouseButton_Left)) {
+            if (!m_left_dragging)
+                if (std::optional<Vec2> px = pixel_at(mouse)) click(*px, io.KeyCtrl);
+            m_left_pressed_on_image = false;
+        }
+        if (!io.WantCaptureMouse && ImGui::IsMouseDown(ImGuiMouseButton_Right) && m_controller.mode() == CameraController::Mode::fly) {
+            in.looking = true;
+            in.mouse_delta = Vec2(io.MouseDelta.x, io.MouseDelta.y);
+        }
+        if (m_controller.update(in, std::min(dt, 0.1f), m_camera)) submit(true);
+    }
+
+    void draw_panels() {
+        ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
+        ImGui::SetNextWindowSize(ImVec2(340, 0), ImGuiCond_FirstUseEver);
+        ImGui::SetNextWindowCollapsed(m_options.exit_after_spp > 0, ImGuiCond_FirstUseEver);
+        if (ImGui::Begin("Glint")) {
+            if (ImGui::CollapsingHeader("Scene", ImGuiTreeNodeFlags_DefaultOpen)) scene_panel();
+            if (ImGui::CollapsingHeader("Camera", ImGuiTreeNodeFlags_DefaultOpen)) camera_panel();
+            if (ImGui::CollapsingHeader("Object and material", ImGuiTreeNodeFlags_DefaultOpen)) material_panel();
+            if (ImGui::CollapsingHeader("Render", ImGuiTreeNodeFlags_DefaultOpen)) render_panel();
+            if (ImGui::CollapsingHeader("Stats", ImGuiTreeNodeFlags_DefaultOpen)) stats_panel();
+        }
+        ImGui::End();
+    }
+
+    void scene_panel() {
+        std::string current = m_scene.name.empty() ? m_scene_arg : m_scene.name;
+        if (ImGui::BeginCombo("built-in", current.c_str())) {
+            for (const BuiltinScene& b : builtin_scenes()) {
+                std::string name(b.name);
+                if (ImGui::Selectable(name.c_str(), name == m_scene.name)) open_scene(name);
+                if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", std::string(b.description).c_str());
+            }
+            ImGui::EndCombo();
+        }
+        ImGui::InputText("##path", &m_path_input);
+        ImGui::SameLine();
+        if (ImGui::Button("Open JSON")) open_scene(m_path_input);
+    }
+
+    void camera_panel() {
+        bool changed = false;
+        changed |= ImGui::DragFloat3("look from", &m_camera.look_from.x, 0.05f);
+        changed |= ImGui::DragFloat3("look at", &m_camera.look_at.x, 0.05f);
+        changed |= ImGui::SliderFloat("vfov", &m_camera.vfov, 1.0f, 150.0f, "%.1f deg");
+        changed |= ImGui::SliderFloat("aperture", &m_camera.defocus_angle, 0.0f, 20.0f, "%.2f deg");
+        changed |= ImGui::DragFloat("focus distance", &m_camera.focus_distance, 0.05f, 0.01f, 1e6f, "%.3f");
+        changed |= ImGui::SliderFloat("shutter open", &m_camera.shutter_open, 0.0f, 1.0f);
+        changed |= ImGui::SliderFloat("shutter close", &m_camera.shutter_close, 0.0f, 1.0f);
+        ImGui::TextDisabled("%s mode (Tab), speed %.3g (scroll), Ctrl+click: focus",
+                            m_controller.mode() == CameraController::Mode::fly ? "fly" : "orbit", m_controller.speed());
+        if (changed) {
+            // Keep values a camera can use; the BVH's motion bounds cover shutter times in [0, 1].
+            m_camera.focus_distance = std::max(m_camera.focus_distance, 1e-3f);
+            m_camera.shutter_close = std::max(m_camera.shutter_close, m_camera.shutter_open);
+            if (length_squared(m_camera.look_at - m_camera.look_from) == 0.0f) m_camera.look_at.z += 1e-3f;
+            submit(true);
+        }
+    }
+
+    void material_panel() {
+        if (!m_selected) {
+            ImGui::TextDisabled("click an object in the image to select it");
+            return;
+        }
+        Object& object = m_scene.groups[m_selected->group].objects[m_selected->object];
+        MaterialDesc& md = m_scene.materials[object.material];
+        Material& m = md.params;
+        TextureDesc& td = m_scene.textures[m.texture];
+        Texture& t = td.params;
+        int sharing = 0;
+        for (const Group& g : m_scene.groups)
+            for (const Object& o : g.objects) sharing += o.material == object.material;
+        ImGui::Text("group '%s', object %u, material %u%s", m_scene.groups[m_selected->group].name.c_str(),
+                    m_selected->object, object.material, sharing > 1 ? " (shared)" : "");
+        bool changed = false;
+        int type = static_cast<int>(m.type);
+        if (ImGui::Combo("type", &type, material_type_names, IM_ARRAYSIZE(material_type_names))) {
+            m.type = static_cast<MaterialType>(type);
+            changed = true;
+        }
+        const char* colour_label = m.type == MaterialType::diffuse_light ? "emission" : "albedo";
+        if (m.type != MaterialType::dielectric) {
+            switch (t.type) {
+                case TextureType::solid:
+                    if (m.type == MaterialType::diffuse_light)
+                        changed |= ImGui::DragFloat3(colour_label, &t.color.x, 0.05f, 0.0f, 1000.0f);
+                    else
+                        changed |= ImGui::ColorEdit3(colour_label, &t.color.x, ImGuiColorEditFlags_Float);
+                    break;
+                case TextureType::checker:
+                    changed |= ImGui::DragFloat("checker scale", &t.scale, 0.005f, 1e-3f, 1e4f);
+                    changed |= ImGui::ColorEdit3("even", &t.even.x, ImGuiColorEditFlags_Float);
+                    changed |= ImGui::ColorEdit3("odd", &t.odd.x, ImGuiColorEditFlags_Float);
+                    break;
+                case TextureType::noise: changed |= ImGui::DragFloat("noise scale", &t.scale, 0.01f, 1e-3f, 1e3f); break;
+                case TextureType::image: ImGui::TextDisabled("image texture: %s", td.image_path.c_str()); break;
+            }
+        }
+        if (m.type == MaterialType::metal) changed |= ImGui::SliderFloat("fuzz", &m.fuzz, 0.0f, 1.0f);
+        if (m.type == MaterialType::dielectric) changed |= ImGui::SliderFloat("refractive index", &m.eta, 0.2f, 3.0f);
+        if (m.type == MaterialType::diffuse_light) changed |= ImGui::Checkbox("two-sided", &m.two_sided);
+        if (object.density > 0.0f)
+            changed |= ImGui::DragFloat("medium density", &object.density, object.density * 0.01f, 1e-6f, 1e3f, "%.5f",
+                                        ImGuiSliderFlags_Logarithmic);
+        if (changed) {
+            t.scale = std::max(t.scale, 1e-3f);
+            m.eta = std::max(m.eta, 1e-3f);
+            object.density = std::max(object.density, 1e-6f);
+            submit(false);  // tables only: nothing is rebuilt
+        }
+    }
+
+    void render_panel() {
+        bool changed = false;
+        ImGui::Text("%d x %d", m_settings.width, m_settings.height);
+        changed |= ImGui::InputInt("spp target (0 = none)", &m_spp_target);
+        changed |= ImGui::SliderInt("max depth", &m_settings.max_depth, 1, 100);
+        changed |= ImGui::SliderInt("threads", &m_threads, 1, std::max(2, 2 * ThreadPool::hardware_threads()));
+        int seed = static_cast<int>(m_settings.seed);
+        if (ImGui::InputInt("seed", &seed)) {
+            m_settings.seed = static_cast<uint64_t>(std::max(seed, 0));
+            changed = true;
+        }
+        if (ImGui::Checkbox("paused", &m_paused)) changed = true;
+        ImGui::SliderFloat("exposure", &m_exposure, 0.05f, 20.0f, "%.2f", ImGuiSliderFlags_Logarithmic);
+        if (ImGui::Button("Save screenshot (F12)")) save_screenshot();
+        if (changed) {
+            m_spp_target = std::max(m_spp_target, 0);
+            m_threads = std::max(m_threads, 1);
+            submit(false);
+        }
+    }
+
+    void stats_panel() {
+        ImGui::Text("samples per pixel: %d%s", m_frame.spp,
+                    m_frame.preview_block ? (" (preview 1/" + std::to_string(m_frame.preview_block) + ")").c_str() : "");
+        ImGui::Text("samples/s: %.3g   rays/s: %.3g", m_frame.samples_per_second, m_frame.rays_per_second);
+        ImGui::Text("since last change: %.1f s%s", m_frame.seconds, m_frame.idle ? (m_paused ? " (paused)" : " (done)") : "");
+        ImGui::Text("noise (mean rel. std. error): %.4f", m_frame.spp >= 2 ? m_frame.relative_error : 0.0);
+        ImGui::Text("last response: %.1f ms, UI %.0f fps", m_last_response_ms, ImGui::GetIO().Framerate);
+        std::vector<float> err(m_error_history.begin(), m_error_history.end());
+        std::vector<float> rate(m_rate_history.begin(), m_rate_history.end());
+        ImGui::PlotLines("noise", err.data(), static_cast<int>(err.size()), 0, nullptr, 0.0f, FLT_MAX, ImVec2(0, 50));
+        ImGui::PlotLines("Msamples/s", rate.data(), static_cast<int>(rate.size()), 0, nullptr, 0.0f, FLT_MAX, ImVec2(0, 40));
+    }
+
+    void draw_help() {
+        ImVec2 size = ImGui::GetIO().DisplaySize;
+        ImGui::SetNextWindowPos(ImVec2(size.x * 0.5f, size.y * 0.5f), ImGuiCond_Always, ImVec2(0.5f, 0.5f));
+        ImGui::Begin("Keys (F1 or ? to close)", &m_show_help, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoCollapse);
+        const char* rows[][2] = {
+            {"W / A / S / D", "move forward / left / back / right"},
+            {"Q / E", "move down / up"},
+            {"Shift", "move four times faster"},
+            {"scroll", "change the move speed"},
+            {"right drag", "look around (fly mode)"},
+            {"left drag", "orbit around the look-at point (orbit mode)"},
+            {"Tab", "switch between fly and orbit"},
+            {"click", "select the object under the cursor"},
+            {"Ctrl + click", "focus on the surface under the cursor"},
+            {"R", "reset to the scene's camera"},
+            {"F12", "save a screenshot (PNG and PFM)"},
+            {"F1 or ?", "show or hide this help"},
+        };
+        for (auto& row : rows) {
+            ImGui::TextUnformatted(row[0]);
+            ImGui::SameLine(140);
+            ImGui::TextUnformatted(row[1]);
+        }
+        ImGui::End();
+    }
+
+    void draw_status() {
+        ImVec2 size = ImGui::GetIO().DisplaySize;
+        ImGui::SetNextWindowPos(ImVec2(0, size.y), ImGuiCond_Always, ImVec2(0, 1));
+        ImGui::SetNextWindowBgAlpha(0.6f);
+        ImGui::Begin("##status", nullptr,
+                     ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoSavedSettings |
+                         ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoNav);
+        ImGui::Text("%s | %d spp | %s", m_scene.name.c_str(), m_frame.spp, m_status.c_str());
+        ImGui::End();
+    }
+
+    /// Writes the current accumulated image as PNG (display exposure) and PFM (linear) beside it.
+    void save_screenshot() {
+        if (m_frame.spp == 0 || m_frame.preview_block != 0) {
+            m_status = "screenshot: no accumulated sample yet";
+            return;
+        }
+        std::string dir = m_options.screenshot_dir.empty() ? "." : m_options.screenshot_dir;
+        std::string png = dir + "/" + screenshot_name(m_scene.name.empty() ? "scene" : m_scene.name, m_frame.spp, local_timestamp());
+        std::string pfm = png.substr(0, png.size() - 4) + ".pfm";
+        Status a = save_png(png, m_frame.width, m_frame.height, tonemap_srgb8(m_frame.rgb, m_exposure));
+        Status b = a ? save_pfm(pfm, m_frame.width, m_frame.height, m_frame.rgb) : a;
+        m_status = a && b ? "saved " + png + " and .pfm" : "screenshot failed: " + (a ? b.error() : a.error());
+        std::fprintf(stderr, "glint: %s\n", m_status.c_str());
+    }
+
+    int finish_exit_after_spp() {
+        if (m_options.screenshot.empty()) return 0;
+        Result<ImageFormat> format = image_format_of(m_options.screenshot);
+        Status s = *format == ImageFormat::png
+                       ? save_png(m_options.screenshot, m_frame.width, m_frame.height, tonemap_srgb8(m_frame.rgb, m_exposure))
+                       : save_pfm(m_options.screenshot, m_frame.width, m_frame.height, m_frame.rgb);
+        if (!s) {
+            std::fprintf(stderr, "glint: error: %s\n", s.error().c_str());
+            return 1;
+        }
+        std::fprintf(stderr, "glint: wrote %s at %d spp\n", m_options.screenshot.c_str(), m_frame.spp);
+        return 0;
+    }
+
+    ViewerOptions m_options;
+    GLFWwindow* m_window;
+    Scene m_scene;
+    std::string m_scene_arg;
+    CompiledScene m_pick;  ///< the UI's own copy, for picking; the worker has another
+    std::shared_ptr<CompiledScene> m_render_scene;
+    RenderWorker m_worker;
+    CameraController m_controller;
+    CameraDesc m_camera;
+    RenderSettings m_settings;
+    int m_spp_target = 0;
+    int m_threads = 2;
+    bool m_paused = false;
+    float m_exposure = 1.0f, m_shown_exposure = 1.0f;
+    uint64_t m_job = 0;
+    Frame m_frame;
+    std::vector<uint8_t> m_display;
+    GLuint m_image_texture = 0, m_overlay_texture = 0;
+    int m_texture_w = 0, m_texture_h = 0;
+    std::optional<ObjectRef> m_selected;
+    std::shared_ptr<const std::vector<ObjectRef>> m_overlay_ids;
+    bool m_overlay_valid = false;
+    std::string m_status;
+    std::string m_path_input = "scene.json";
+    std::deque<float> m_error_history, m_rate_history;
+    int m_last_plotted_spp = 0;
+    bool m_show_help = false;
+    ImVec2 m_left_press{0, 0};
+    bool m_left_dragging = false, m_left_pressed_on_image = false;
+    Clock::time_point m_change_time;
+    bool m_first_change_frame_pending = false;
+    double m_last_response_ms = 0.0;
+    uint64_t m_frames_drawn = 0;
+};
+
+}  // namespace
+
+int run_viewer(const ViewerOptions& options) {
+    const char* display = std::getenv("DISPLAY");
+    const char* wayland = std::getenv("WAYLAND_DISPLAY");
+    if ((!display || !*display) && (!wayland || !*wayland)) {
+        std::fprintf(stderr,
+                     "glint: no display found (DISPLAY is not set); for a headless render use `glint render --scene NAME "
+                     "--out FILE.png`, or run the viewer as `xvfb-run glint`\n");
+        return 2;
+    }
+    if (!options.screenshot.empty() && !image_format_of(options.screenshot).ok()) {
+        std::fprintf(stderr, "glint: error: %s\n", image_format_of(options.screenshot).error().c_str());
+        return 2;
+    }
+    if (!options.screenshot.empty()) {
+        if (Status s = check_writable(options.screenshot); !s) {
+            std::fprintf(stderr, "glint: error: %s\n", s.error().c_str());
+            return 2;
+        }
+    }
+    if (!glfwInit()) {
+        std::fprintf(stderr, "glint: no display found (cannot connect to '%s'); use `glint render` or `xvfb-run glint`\n",
+                     display ? display : "");
+        return 2;
+    }
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+    glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+    GLFWwindow* window = glfwCreateWindow(options.width, options.height, "Glint", nullptr, nullptr);
+    if (!window) {
+        std::fprintf(stderr, "glint: cannot open an OpenGL 3.3 window on this display; use `glint render` instead\n");
+        glfwTerminate();
+        return 2;
+    }
+    glfwMakeContextCurrent(window);
+    glfwSwapInterval(1);
+    if (!gladLoadGL(glfwGetProcAddress)) {
+        std::fprintf(stderr, "glint: cannot load OpenGL functions\n");
+        glfwDestroyWindow(window);
+        glfwTerminate();
+        return 1;
+    }
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+    ImGui::StyleColorsDark();
+    ImGui_ImplGlfw_InitForOpenGL(window, true);
+    ImGui_ImplOpenGL3_Init("#version 330");
+
+    int status;
+    {
+        Viewer viewer(options, window);
+        if (!viewer.open_scene(options.scene))
+            status = 2;
+        else
+            status = viewer.run();
+    }
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui_ImplGlfw_Shutdown();
+    ImGui::DestroyContext();
+    glfwDestroyWindow(window);
+    glfwTerminate();
+    return status;
+}
+
+}  // namespace glint::viewer
