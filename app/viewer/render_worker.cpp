@@ -2,6 +2,10 @@
 
 #include <chrono>
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 namespace glint::viewer {
 namespace {
 
@@ -45,6 +49,9 @@ void RenderWorker::publish(Frame& frame) {
 }
 
 void RenderWorker::run() {
+    // Render threads yield to the UI thread: Linux nice values are per thread and inherited by the pool's
+    // threads, which this thread creates. The UI keeps its frame rate; rendering takes every idle cycle.
+    setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 10);
     RenderJob job;
     uint64_t job_number = 0;
     std::unique_ptr<ThreadPool> pool;

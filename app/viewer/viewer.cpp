@@ -108,22 +108,43 @@ public:
             ImGui_ImplGlfw_NewFrame();
             ImGui::NewFrame();
 
-            update_frame();
+            bool new_image = update_frame();
             handle_input(dt);
             draw_image();
             draw_panels();
             if (m_show_help) draw_help();
             draw_status();
-
             ImGui::Render();
+
+            // Redraw only when something on screen can have changed: a new image, input, or the half second
+            // after input (ImGui's own hover and fade effects). Presenting an unchanged picture again costs a
+            // software GL (Mesa under Xvfb) about a core's worth of time that the render threads want.
+            const ImGuiIO& io = ImGui::GetIO();
+            bool input = io.MouseDelta.x != 0.0f || io.MouseDelta.y != 0.0f || io.MouseWheel != 0.0f ||
+                         !io.InputQueueCharacters.empty() || ImGui::IsAnyMouseDown() || any_key_down();
+            if (input) m_last_input = frame_start;
             int fb_w, fb_h;
             glfwGetFramebufferSize(m_window, &fb_w, &fb_h);
-            glViewport(0, 0, fb_w, fb_h);
-            glClearColor(0.08f, 0.08f, 0.08f, 1.0f);
-            glClear(GL_COLOR_BUFFER_BIT);
-            ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-            glfwSwapBuffers(m_window);
-            ++m_frames_drawn;
+            bool resized = fb_w != m_last_fb_w || fb_h != m_last_fb_h;
+            m_last_fb_w = fb_w;
+            m_last_fb_h = fb_h;
+            if (new_image || resized || frame_start - m_last_input < std::chrono::milliseconds(500) || m_status != m_drawn_status) {
+                m_drawn_status = m_status;
+                glViewport(0, 0, fb_w, fb_h);
+                glClearColor(0.08f, 0.08f, 0.08f, 1.0f);
+                glClear(GL_COLOR_BUFFER_BIT);
+                ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+                glfwSwapBuffers(m_window);
+                ++m_redraws;
+            }
+            ++m_frames;
+            if (frame_start - m_rate_window_start >= std::chrono::seconds(1)) {
+                double s = std::chrono::duration<double>(frame_start - m_rate_window_start).count();
+                m_loop_fps = m_frames / s;
+                m_redraw_fps = m_redraws / s;
+                m_frames = m_redraws = 0;
+                m_rate_window_start = frame_start;
+            }
 
             if (m_options.exit_after_spp > 0 && m_frame.job == m_job && m_frame.spp >= m_options.exit_after_spp)
                 return finish_exit_after_spp();
@@ -170,10 +191,18 @@ private:
         m_first_change_frame_pending = true;
     }
 
-    void update_frame() {
+    bool any_key_down() const {
+        for (int key : {GLFW_KEY_W, GLFW_KEY_A, GLFW_KEY_S, GLFW_KEY_D, GLFW_KEY_Q, GLFW_KEY_E})
+            if (glfwGetKey(m_window, key) == GLFW_PRESS) return true;
+        return false;
+    }
+
+    /// Takes the worker's newest image, if any; returns whether the picture changed.
+    bool update_frame() {
         if (!m_worker.take_frame(m_frame)) {
-            if (m_exposure != m_shown_exposure) upload_image();
-            return;
+            if (m_exposure == m_shown_exposure) return false;
+            upload_image();
+            return true;
         }
         if (m_frame.job == m_job && m_first_change_frame_pending) {
             m_last_response_ms = std::chrono::duration<double, std::milli>(Clock::now() - m_change_time).count();
@@ -188,6 +217,7 @@ private:
             while (m_rate_history.size() > 200) m_rate_history.pop_front();
         }
         if (m_frame.object_ids != m_overlay_ids) rebuild_overlay();
+        return true;
     }
 
     void upload_image() {
@@ -364,14 +394,16 @@ private:
 
     void draw_panels() {
         ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
-        ImGui::SetNextWindowSize(ImVec2(340, 0), ImGuiCond_FirstUseEver);
+        ImGui::SetNextWindowSize(ImVec2(420, 0), ImGuiCond_FirstUseEver);
         ImGui::SetNextWindowCollapsed(m_options.exit_after_spp > 0, ImGuiCond_FirstUseEver);
         if (ImGui::Begin("Glint")) {
+            ImGui::PushItemWidth(-150.0f);  // room for the labels
             if (ImGui::CollapsingHeader("Scene", ImGuiTreeNodeFlags_DefaultOpen)) scene_panel();
             if (ImGui::CollapsingHeader("Camera", ImGuiTreeNodeFlags_DefaultOpen)) camera_panel();
             if (ImGui::CollapsingHeader("Object and material", ImGuiTreeNodeFlags_DefaultOpen)) material_panel();
             if (ImGui::CollapsingHeader("Render", ImGuiTreeNodeFlags_DefaultOpen)) render_panel();
             if (ImGui::CollapsingHeader("Stats", ImGuiTreeNodeFlags_DefaultOpen)) stats_panel();
+            ImGui::PopItemWidth();
         }
         ImGui::End();
     }
@@ -491,7 +523,7 @@ private:
         ImGui::Text("samples/s: %.3g   rays/s: %.3g", m_frame.samples_per_second, m_frame.rays_per_second);
         ImGui::Text("since last change: %.1f s%s", m_frame.seconds, m_frame.idle ? (m_paused ? " (paused)" : " (done)") : "");
         ImGui::Text("noise (mean rel. std. error): %.4f", m_frame.spp >= 2 ? m_frame.relative_error : 0.0);
-        ImGui::Text("last response: %.1f ms, UI %.0f fps", m_last_response_ms, ImGui::GetIO().Framerate);
+        ImGui::Text("last response: %.1f ms; UI loop %.0f fps, redraws %.0f/s", m_last_response_ms, m_loop_fps, m_redraw_fps);
         std::vector<float> err(m_error_history.begin(), m_error_history.end());
         std::vector<float> rate(m_rate_history.begin(), m_rate_history.end());
         ImGui::PlotLines("noise", err.data(), static_cast<int>(err.size()), 0, nullptr, 0.0f, FLT_MAX, ImVec2(0, 50));
@@ -596,7 +628,11 @@ private:
     Clock::time_point m_change_time;
     bool m_first_change_frame_pending = false;
     double m_last_response_ms = 0.0;
-    uint64_t m_frames_drawn = 0;
+    Clock::time_point m_last_input{}, m_rate_window_start{};
+    int m_last_fb_w = 0, m_last_fb_h = 0;
+    std::string m_drawn_status;
+    int m_frames = 0, m_redraws = 0;
+    double m_loop_fps = 0.0, m_redraw_fps = 0.0;
 };
 
 }  // namespace
