@@ -14,14 +14,26 @@ set(glint_test_sources
   test_scene_json.cpp
   test_scenes.cpp
   test_textures.cpp
+  test_viewer_core.cpp
 )
 
 add_executable(glint_tests ${glint_test_sources})
 target_compile_features(glint_tests PRIVATE cxx_std_20)
-target_link_libraries(glint_tests PRIVATE glint::renderer glint::stb glint::gtest glint::warnings glint::sanitize)
+target_link_libraries(glint_tests PRIVATE glint::renderer glint::viewer_core glint::stb glint::gtest glint::warnings glint::sanitize)
 target_compile_definitions(glint_tests PRIVATE
   GLINT_EXECUTABLE="$<TARGET_FILE:glint>"
   GLINT_TEST_TMPDIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
 add_dependencies(glint_tests glint)
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 gtest_discover_tests(glint_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# The viewer against the headless renderer, in a real window under Xvfb.
+if(GLINT_HAVE_VIEWER_DEPS)
+  find_program(GLINT_XVFB_RUN xvfb-run REQUIRED)
+  foreach(scene cover cornell-smoke)
+    add_test(NAME Viewer.MatchesRender.${scene}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/viewer_matches_render.sh $<TARGET_FILE:glint> ${CMAKE_CURRENT_BINARY_DIR}/tmp ${scene})
+    # Mesa's and X's own allocations are not ours to leak-check; everything else stays under the sanitizers.
+    set_tests_properties(Viewer.MatchesRender.${scene} PROPERTIES TIMEOUT 300 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  endforeach()
+endif()

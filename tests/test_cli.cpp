@@ -21,12 +21,13 @@ struct GlintRun {
     std::string out;
 };
 
-GlintRun run_glint(const std::string& args) {
+/// Runs glint with `args`, after `env_prefix` (such as "env -u DISPLAY").
+GlintRun run_glint(const std::string& args, const std::string& env_prefix = "") {
     // ctest runs tests in parallel processes: each run gets its own capture files.
     static int counter = 0;
     std::string tag = std::to_string(::getpid()) + "_" + std::to_string(counter++);
     std::string err_file = temp_path("cli_stderr_" + tag + ".txt"), out_file = temp_path("cli_stdout_" + tag + ".txt");
-    std::string cmd = std::string(GLINT_EXECUTABLE) + " " + args + " >" + out_file + " 2>" + err_file + " </dev/null";
+    std::string cmd = env_prefix + " " + std::string(GLINT_EXECUTABLE) + " " + args + " >" + out_file + " 2>" + err_file + " </dev/null";
     int raw = std::system(cmd.c_str());
     GlintRun r;
     r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
@@ -157,4 +158,20 @@ TEST(Cli, FailedRenderKeepsAnExistingFile) {
     s << std::ifstream(out).rdbuf();
     EXPECT_EQ(s.str(), "precious");
     std::remove(out.c_str());
+}
+
+TEST(Cli, ViewerWithoutADisplaySaysSoAndExitsTwo) {
+    GlintRun r = run_glint("--scene cover", "env -u DISPLAY -u WAYLAND_DISPLAY");
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find("no display"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("xvfb-run"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("glint render"), std::string::npos) << r.err;
+}
+
+TEST(Cli, ViewerOptionsAreValidated) {
+    std::string out = temp_path("never.png");
+    expect_usage_error("--size 12by7", "--size", out);
+    expect_usage_error("--size 0x100", "--size", out);
+    expect_usage_error("--screenshot " + out, "--exit-after-spp", out);
+    expect_usage_error("--exit-after-spp -3", "--exit-after-spp", out);
 }

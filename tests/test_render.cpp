@@ -112,3 +112,56 @@ TEST(Render, ThreadPoolRunsEveryItemOnce) {
         for (auto& h : hits) ASSERT_EQ(h.load(), 1);
     }
 }
+
+TEST(Render, PreviewFillsBlocksWithOneSampleEach) {
+    Scene scene = *make_builtin_scene("quads");
+    CompiledScene c = compile_ok(scene);
+    RenderSettings settings;
+    settings.width = 37;
+    settings.height = 21;
+    ThreadPool pool(2);
+    std::vector<float> rgb;
+    std::atomic<uint64_t> rays{0};
+    PassControl control;
+    control.rays = &rays;
+    ASSERT_TRUE(render_preview(pool, c, make_camera(scene.camera, 37, 21), settings, 8, rgb, control));
+    ASSERT_EQ(rgb.size(), 37u * 21u * 3u);
+    EXPECT_EQ(rgb[0], rgb[(7 * 37 + 7) * 3]);  // one block, one colour
+    EXPECT_GE(rays.load(), 5u * 3u);  // ceil(37/8) x ceil(21/8) blocks, at least one ray each
+    EXPECT_LE(rays.load(), 5u * 3u * static_cast<uint64_t>(settings.max_depth));
+}
+
+TEST(Render, ObjectIdsNameTheObjectUnderEachPixel) {
+    Scene scene = *make_builtin_scene("quads");
+    CompiledScene c = compile_ok(scene);
+    ThreadPool pool(2);
+    std::vector<ObjectRef> ids = render_object_ids(pool, c, make_camera(scene.camera, 64, 64), 64, 64);
+    ASSERT_EQ(ids.size(), 64u * 64u);
+    EXPECT_EQ(ids[32 * 64 + 32].object, 1u);  // the green quad faces the camera in the middle
+    EXPECT_EQ(ids[0].instance, no_object);  // the corner sees the sky
+}
+
+TEST(Film, RelativeErrorShrinksWithSamples) {
+    // Under the sky every path finds light, so every pixel's variance estimate is meaningful.
+    Scene scene = *make_builtin_scene("three-spheres");
+    Rendered few = render(scene, 32, 18, 4, 2);
+    Rendered many = render(scene, 32, 18, 64, 2);
+    double e4 = few.state.film.mean_relative_error(), e64 = many.state.film.mean_relative_error();
+    EXPECT_GT(e4, 0.0);
+    EXPECT_NEAR(e64 / e4, 0.25, 0.1);  // the standard error falls as 1 / sqrt(samples)
+    EXPECT_TRUE(std::isinf(render(scene, 8, 8, 1, 1).state.film.mean_relative_error()));
+}
+
+TEST(Render, DensityEditInPlaceChangesTheMedium) {
+    Scene scene = *make_builtin_scene("cornell-smoke");
+    CompiledScene c = compile_ok(scene);
+    float before = 0;
+    for (const Blas& b : c.blases)
+        for (const Primitive& p : b.prims)
+            if (p.density > 0) before = p.density;
+    ASSERT_GT(before, 0.0f);
+    uint32_t g = c.blases[1].group;
+    c.set_object_density(g, 0, 0.5f);
+    EXPECT_EQ(c.blases[1].prims[0].density, 0.5f);
+    EXPECT_EQ(c.blases[2].prims[0].density, before);  // the other box is untouched
+}

@@ -14,7 +14,7 @@ constexpr int preview_blocks[] = {8, 4, 2};
 
 }  // namespace
 
-RenderWorker::RenderWorker() : m_thread([this] { run(); }) {}
+RenderWorker::RenderWorker() { m_thread = std::thread([this] { run(); }); }
 
 RenderWorker::~RenderWorker() {
     {
@@ -35,14 +35,14 @@ uint64_t RenderWorker::submit(RenderJob job) {
     return ++m_job_number;
 }
 
-bool RenderWorker::take_frame(Frame& out) {
+bool RenderWorker::take_frame(DisplayFrame& out) {
     std::lock_guard lock(m_frame_mutex);
     if (m_frame.version <= out.version) return false;
     out = m_frame;
     return true;
 }
 
-void RenderWorker::publish(Frame& frame) {
+void RenderWorker::publish(DisplayFrame& frame) {
     std::lock_guard lock(m_frame_mutex);
     frame.version = m_frame.version + 1;
     m_frame = frame;
@@ -57,7 +57,7 @@ void RenderWorker::run() {
     std::unique_ptr<ThreadPool> pool;
     RenderState state;
     Camera camera{};
-    Frame frame;
+    DisplayFrame frame;
     std::shared_ptr<const std::vector<ObjectRef>> ids;
     size_t preview_stage = 0;
     bool have_job = false;
@@ -99,7 +99,7 @@ void RenderWorker::run() {
                 preview_stage = 0;
                 started = Clock::now();
                 rays = 0;
-                frame = Frame{};
+                frame = DisplayFrame{};
                 frame.job = job_number;
                 frame.width = job.settings.width;
                 frame.height = job.settings.height;

@@ -34,7 +34,7 @@ struct RenderJob {
 };
 
 /// What the UI displays: the newest published image and the numbers about it.
-struct Frame {
+struct DisplayFrame {
     uint64_t version = 0;  ///< increases with every publication
     uint64_t job = 0;  ///< the job it belongs to
     int width = 0, height = 0;
@@ -58,13 +58,12 @@ public:
     /// Replaces the job; the pass under way is cancelled at its next tile. Returns the job's number.
     uint64_t submit(RenderJob job);
     /// Copies the newest frame into `out` when it is newer than `out.version`. Never blocks on rendering.
-    bool take_frame(Frame& out);
+    bool take_frame(DisplayFrame& out);
 
 private:
     void run();
-    void publish(Frame& frame);
+    void publish(DisplayFrame& frame);
 
-    std::thread m_thread;
     std::mutex m_mutex;
     std::condition_variable m_wake;
     RenderJob m_pending;
@@ -74,7 +73,8 @@ private:
     std::atomic<bool> m_cancel{false};
 
     std::mutex m_frame_mutex;
-    Frame m_frame;
+    DisplayFrame m_frame;
+    std::thread m_thread;  ///< last, so that it starts after every member it uses exists
 };
 
 }  // namespace glint::viewer

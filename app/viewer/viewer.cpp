@@ -611,7 +611,7 @@ private:
     bool m_paused = false;
     float m_exposure = 1.0f, m_shown_exposure = 1.0f;
     uint64_t m_job = 0;
-    Frame m_frame;
+    DisplayFrame m_frame;
     std::vector<uint8_t> m_display;
     GLuint m_image_texture = 0, m_overlay_texture = 0;
     int m_texture_w = 0, m_texture_h = 0;

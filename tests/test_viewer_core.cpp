@@ -1,0 +1,138 @@
+// The viewer's window-free logic: camera controller, render worker hand-off, screenshot names.
+#include "test_util.h"
+
+#include "scene/builtin_scenes.h"
+#include "viewer/camera_controller.h"
+#include "viewer/render_worker.h"
+#include "viewer/screenshot_name.h"
+
+#include <chrono>
+#include <thread>
+
+using namespace glint;
+using namespace glint::viewer;
+
+TEST(CameraController, FlyMovesAlongTheViewAndLookKeepsThePosition) {
+    CameraDesc cam;
+    cam.look_from = Vec3(0, 0, 10);
+    cam.look_at = Vec3(0, 0, 0);
+    CameraController c;
+    c.reset(cam);
+    EXPECT_FLOAT_EQ(c.speed(), 2.5f);  // a quarter of the distance to the look-at point per second
+    CameraInput w;
+    w.forward = true;
+    ASSERT_TRUE(c.update(w, 1.0f, cam));
+    EXPECT_NEAR(cam.look_from.z, 7.5f, 1e-5f);
+    EXPECT_NEAR(cam.look_at.z, -2.5f, 1e-5f);
+    w.fast = true;
+    c.update(w, 1.0f, cam);
+    EXPECT_NEAR(cam.look_from.z, -2.5f, 1e-5f);  // Shift: four times faster
+    CameraInput look;
+    look.looking = true;
+    look.mouse_delta = Vec2(100, 0);
+    Vec3 before = cam.look_from;
+    ASSERT_TRUE(c.update(look, 0.016f, cam));
+    EXPECT_EQ(cam.look_from, before);
+    EXPECT_NEAR(length(cam.look_at - cam.look_from), 10.0f, 1e-4f);
+    EXPECT_GT(std::fabs(cam.look_at.x - cam.look_from.x), 1.0f);
+    CameraInput idle;
+    EXPECT_FALSE(c.update(idle, 0.016f, cam));
+    CameraInput scroll;
+    scroll.scroll = 1.0f;
+    c.update(scroll, 0.016f, cam);
+    EXPECT_FLOAT_EQ(c.speed(), 2.5f * 1.25f);
+}
+
+TEST(CameraController, OrbitKeepsTheLookAtPointAndDistance) {
+    CameraDesc cam;
+    cam.look_from = Vec3(13, 2, 3);
+    cam.look_at = Vec3(0, 0, 0);
+    CameraController c;
+    c.reset(cam);
+    c.toggle_mode();
+    ASSERT_EQ(c.mode(), CameraController::Mode::orbit);
+    float distance = length(cam.look_from - cam.look_at);
+    CameraInput drag;
+    drag.orbiting = true;
+    drag.mouse_delta = Vec2(50, -30);
+    ASSERT_TRUE(c.update(drag, 0.016f, cam));
+    EXPECT_EQ(cam.look_at, Vec3(0));
+    EXPECT_NEAR(length(cam.look_from - cam.look_at), distance, 1e-3f);
+    EXPECT_GT(length(cam.look_from - Vec3(13, 2, 3)), 0.5f);
+    // Pitch is clamped short of the pole, so the view never flips.
+    drag.mouse_delta = Vec2(0, -100000);
+    c.update(drag, 0.016f, cam);
+    EXPECT_LT(normalize(cam.look_from - cam.look_at).y, 0.9999f);
+}
+
+TEST(RenderWorker, AccumulatesExactlyWhatRenderPassComputes) {
+    Scene scene = *make_builtin_scene("three-spheres");
+    CompiledScene compiled = glint::test::compile_ok(scene);
+    RenderJob job;
+    job.scene = std::make_shared<CompiledScene>(compiled);
+    for (const MaterialDesc& m : scene.materials) job.materials.push_back(m.params);
+    job.textures = compiled.textures;
+    job.camera = scene.camera;
+    job.settings.width = 40;
+    job.settings.height = 24;
+    job.settings.max_depth = 10;
+    job.settings.seed = 5;
+    job.spp_target = 3;
+    job.threads = 2;
+    RenderWorker worker;
+    uint64_t id = worker.submit(job);
+    DisplayFrame frame;
+    bool saw_preview = false;
+    auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (!(frame.job == id && frame.spp >= 3 && frame.idle) && std::chrono::steady_clock::now() < deadline) {
+        if (worker.take_frame(frame)) saw_preview |= frame.preview_block > 0;
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    ASSERT_EQ(frame.spp, 3);
+    EXPECT_TRUE(saw_preview || frame.version >= 4);  // previews come first (they may be overtaken by later frames)
+    ThreadPool pool(1);
+    RenderState state = make_render_state(job.settings);
+    ASSERT_TRUE(render_pass(pool, compiled, make_camera(scene.camera, 40, 24), job.settings, state, 3));
+    EXPECT_EQ(frame.rgb, state.film.linear_rgb());
+    EXPECT_GT(frame.rays_per_second, 0.0);
+    EXPECT_GT(frame.relative_error, 0.0);
+}
+
+TEST(RenderWorker, MaterialEditChangesThePictureWithoutNewGeometry) {
+    Scene scene = *make_builtin_scene("quads");
+    CompiledScene compiled = glint::test::compile_ok(scene);
+    auto shared = std::make_shared<CompiledScene>(compiled);
+    const BvhNode* nodes_before = shared->blases[0].bvh.nodes.data();
+    RenderJob job;
+    job.scene = shared;
+    for (const MaterialDesc& m : scene.materials) job.materials.push_back(m.params);
+    job.textures = compiled.textures;
+    job.camera = scene.camera;
+    job.settings.width = 32;
+    job.settings.height = 32;
+    job.spp_target = 1;
+    RenderWorker worker;
+    auto wait = [&](uint64_t id) {
+        DisplayFrame f;
+        auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+        while (!(f.job == id && f.spp >= 1 && f.idle) && std::chrono::steady_clock::now() < deadline) {
+            worker.take_frame(f);
+            std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        }
+        return f;
+    };
+    DisplayFrame a = wait(worker.submit(job));
+    job.textures[scene.materials[1].params.texture].color = Color(1, 0, 1);  // the green quad turns magenta
+    job.geometry_or_camera_changed = false;
+    DisplayFrame b = wait(worker.submit(job));
+    ASSERT_EQ(b.spp, 1);
+    EXPECT_NE(a.rgb, b.rgb);
+    EXPECT_EQ(shared->blases[0].bvh.nodes.data(), nodes_before);  // the same BVH, untouched
+    Color centre(b.rgb[(16 * 32 + 16) * 3], b.rgb[(16 * 32 + 16) * 3 + 1], b.rgb[(16 * 32 + 16) * 3 + 2]);
+    EXPECT_GT(centre.r, centre.g);
+}
+
+TEST(ScreenshotName, FollowsThePattern) {
+    EXPECT_EQ(screenshot_name("cornell-box", 64, "20261214-031500"), "glint-cornell-box-64spp-20261214-031500.png");
+    EXPECT_EQ(screenshot_name("my scene/1", 1, "x"), "glint-my_scene_1-1spp-x.png");
+}
