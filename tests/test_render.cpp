@@ -125,8 +125,13 @@ TEST(Render, PreviewFillsBlocksWithOneSampleEach) {
     PassControl control;
     control.rays = &rays;
     ASSERT_TRUE(render_preview(pool, c, make_camera(scene.camera, 37, 21), settings, 8, rgb, control));
-    ASSERT_EQ(rgb.size(), 37u * 21u * 3u);
-    EXPECT_EQ(rgb[0], rgb[(7 * 37 + 7) * 3]);  // one block, one colour
+    ASSERT_EQ(rgb.size(), 5u * 3u * 3u);  // ceil(37/8) x ceil(21/8) blocks
+    // Each block holds sample 0 of its centre pixel, as the full-resolution pass would draw it first.
+    RenderState state = make_render_state(settings);
+    ASSERT_TRUE(render_pass(pool, c, make_camera(scene.camera, 37, 21), settings, state, 1));
+    Color centre = state.film.mean(11, 3);  // block (1, 0) spans x 8..15, y 0..7
+    EXPECT_EQ(rgb[3], centre.r);
+    EXPECT_EQ(rgb[5], centre.b);
     EXPECT_GE(rays.load(), 5u * 3u);  // ceil(37/8) x ceil(21/8) blocks, at least one ray each
     EXPECT_LE(rays.load(), 5u * 3u * static_cast<uint64_t>(settings.max_depth));
 }

@@ -93,7 +93,8 @@ TEST(RenderWorker, AccumulatesExactlyWhatRenderPassComputes) {
     ThreadPool pool(1);
     RenderState state = make_render_state(job.settings);
     ASSERT_TRUE(render_pass(pool, compiled, make_camera(scene.camera, 40, 24), job.settings, state, 3));
-    EXPECT_EQ(frame.rgb, state.film.linear_rgb());
+    ASSERT_TRUE(frame.rgb);
+    EXPECT_EQ(*frame.rgb, state.film.linear_rgb());
     EXPECT_GT(frame.rays_per_second, 0.0);
     EXPECT_GT(frame.relative_error, 0.0);
 }
@@ -126,9 +127,11 @@ TEST(RenderWorker, MaterialEditChangesThePictureWithoutNewGeometry) {
     job.geometry_or_camera_changed = false;
     DisplayFrame b = wait(worker.submit(job));
     ASSERT_EQ(b.spp, 1);
-    EXPECT_NE(a.rgb, b.rgb);
+    ASSERT_TRUE(a.rgb && b.rgb);
+    EXPECT_NE(*a.rgb, *b.rgb);
     EXPECT_EQ(shared->blases[0].bvh.nodes.data(), nodes_before);  // the same BVH, untouched
-    Color centre(b.rgb[(16 * 32 + 16) * 3], b.rgb[(16 * 32 + 16) * 3 + 1], b.rgb[(16 * 32 + 16) * 3 + 2]);
+    const std::vector<float>& px = *b.rgb;
+    Color centre(px[(16 * 32 + 16) * 3], px[(16 * 32 + 16) * 3 + 1], px[(16 * 32 + 16) * 3 + 2]);
     EXPECT_GT(centre.r, centre.g);
 }
 

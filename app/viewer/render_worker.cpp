@@ -10,7 +10,7 @@ namespace glint::viewer {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-constexpr int preview_blocks[] = {8, 4, 2};
+constexpr int preview_blocks[] = {16, 8, 4, 2};
 
 }  // namespace
 
@@ -61,13 +61,14 @@ void RenderWorker::run() {
     std::shared_ptr<const std::vector<ObjectRef>> ids;
     size_t preview_stage = 0;
     bool have_job = false;
+    bool needs_reset = false;
     Clock::time_point started;
     std::atomic<uint64_t> rays{0};
 
     for (;;) {
         {
             std::unique_lock lock(m_mutex);
-            bool done = have_job && (job.paused || (job.spp_target > 0 && state.samples >= job.spp_target &&
+            bool done = have_job && (job.paused || (job.spp_target > 0 && !needs_reset && state.samples >= job.spp_target &&
                                                     preview_stage >= std::size(preview_blocks)));
             if (done || !have_job) {
                 if (have_job && !frame.idle) {
@@ -91,10 +92,9 @@ void RenderWorker::run() {
                 job.scene->textures = job.textures;
                 for (const RenderJob::Density& d : job.densities) job.scene->set_object_density(d.group, d.object, d.density);
                 if (!pool || pool->thread_count() != job.threads) pool = std::make_unique<ThreadPool>(job.threads);
-                if (state.film.width() != job.settings.width || state.film.height() != job.settings.height)
-                    state = make_render_state(job.settings);
-                else
-                    reset(state);
+                // The accumulation is cleared just before the first full pass, so the first preview is not
+                // kept waiting on it.
+                needs_reset = true;
                 camera = make_camera(job.camera, job.settings.width, job.settings.height);
                 preview_stage = 0;
                 started = Clock::now();
@@ -113,15 +113,28 @@ void RenderWorker::run() {
         bool completed;
         if (preview_stage < std::size(preview_blocks)) {
             int block = preview_blocks[preview_stage];
-            completed = render_preview(*pool, *job.scene, camera, job.settings, block, frame.rgb, control);
+            auto preview = std::make_shared<std::vector<float>>();
+            completed = render_preview(*pool, *job.scene, camera, job.settings, block, *preview, control);
             if (completed) {
+                frame.rgb = std::move(preview);
                 frame.preview_block = block;
+                frame.image_width = (job.settings.width + block - 1) / block;
+                frame.image_height = (job.settings.height + block - 1) / block;
                 ++preview_stage;
             }
         } else {
+            if (needs_reset) {
+                if (state.film.width() != job.settings.width || state.film.height() != job.settings.height)
+                    state = make_render_state(job.settings);
+                else
+                    reset(state);
+                needs_reset = false;
+            }
             completed = render_pass(*pool, *job.scene, camera, job.settings, state, 1, control);
             if (completed) {
-                frame.rgb = state.film.linear_rgb();
+                frame.rgb = std::make_shared<const std::vector<float>>(state.film.linear_rgb());
+                frame.image_width = job.settings.width;
+                frame.image_height = job.settings.height;
                 frame.preview_block = 0;
                 frame.spp = state.samples;
                 frame.relative_error = state.film.mean_relative_error();
@@ -136,9 +149,11 @@ void RenderWorker::run() {
         publish(frame);
         // The object-id image waits until the first preview is up, so the picture answers first.
         if (!ids && !m_cancel) {
-            ids = std::make_shared<const std::vector<ObjectRef>>(
-                render_object_ids(*pool, *job.scene, camera, job.settings.width, job.settings.height));
-            frame.object_ids = ids;
+            std::vector<ObjectRef> v = render_object_ids(*pool, *job.scene, camera, job.settings.width, job.settings.height, control);
+            if (!v.empty()) {
+                ids = std::make_shared<const std::vector<ObjectRef>>(std::move(v));
+                frame.object_ids = ids;
+            }
         }
     }
 }

@@ -37,8 +37,9 @@ struct RenderJob {
 struct DisplayFrame {
     uint64_t version = 0;  ///< increases with every publication
     uint64_t job = 0;  ///< the job it belongs to
-    int width = 0, height = 0;
-    std::vector<float> rgb;  ///< linear, row-major from the top
+    int width = 0, height = 0;  ///< of the render
+    int image_width = 0, image_height = 0;  ///< of `rgb`: the render's, or a preview's reduced size
+    std::shared_ptr<const std::vector<float>> rgb;  ///< linear, row-major from the top; shared, never copied
     int spp = 0;  ///< accumulated samples per pixel (0 while previewing)
     int preview_block = 0;  ///< > 0: a preview at one sample per block x block pixels
     double seconds = 0;  ///< since the job started

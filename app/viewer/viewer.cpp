@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <algorithm>
 #include <deque>
 #include <thread>
 
@@ -59,6 +60,7 @@ public:
         m_settings.seed = options.seed;
         m_threads = options.threads > 0 ? options.threads : ThreadPool::hardware_threads();
         m_spp_target = options.exit_after_spp;
+        glfwSetWindowUserPointer(window, this);  // for on_key
         glGenTextures(1, &m_image_texture);
         glGenTextures(1, &m_overlay_texture);
         for (GLuint t : {m_image_texture, m_overlay_texture}) {
@@ -71,6 +73,7 @@ public:
     }
 
     ~Viewer() {
+        glfwSetWindowUserPointer(m_window, nullptr);
         glDeleteTextures(1, &m_image_texture);
         glDeleteTextures(1, &m_overlay_texture);
     }
@@ -92,13 +95,25 @@ public:
         m_status = "opened " + (m_scene.name.empty() ? arg : m_scene.name);
         for (const std::string& w : m_pick.warnings) m_status += "; warning: " + w;
         m_error_history.clear();
+        m_scene_shown = false;
         submit(true);
         return true;
+    }
+
+    /// GLFW key callback (chained by ImGui's backend): presses are queued so that a tap shorter than a frame
+    /// still counts.
+    static void on_key(GLFWwindow* window, int key, int, int action, int mods) {
+        if (action != GLFW_PRESS) return;
+        if (auto* self = static_cast<Viewer*>(glfwGetWindowUserPointer(window))) {
+            self->m_pressed_keys.push_back(key);
+            if (key == GLFW_KEY_Q && (mods & GLFW_MOD_CONTROL)) self->m_quit_requested = true;
+        }
     }
 
     /// Runs until the window closes (or the --exit-after-spp target is reached); returns the exit status.
     int run() {
         auto last = Clock::now();
+        m_rate_window_start = last;
         while (!glfwWindowShouldClose(m_window)) {
             auto frame_start = Clock::now();
             float dt = std::chrono::duration<float>(frame_start - last).count();
@@ -116,19 +131,19 @@ public:
             draw_status();
             ImGui::Render();
 
-            // Redraw only when something on screen can have changed: a new image, input, or the half second
-            // after input (ImGui's own hover and fade effects). Presenting an unchanged picture again costs a
+            // Redraw only when something on screen can have changed: a new image, input, or the 150 ms after
+            // input (ImGui's own hover and fade effects). Presenting an unchanged picture again costs a
             // software GL (Mesa under Xvfb) about a core's worth of time that the render threads want.
             const ImGuiIO& io = ImGui::GetIO();
             bool input = io.MouseDelta.x != 0.0f || io.MouseDelta.y != 0.0f || io.MouseWheel != 0.0f ||
-                         !io.InputQueueCharacters.empty() || ImGui::IsAnyMouseDown() || any_key_down();
+                         !io.InputQueueCharacters.empty() || ImGui::IsAnyMouseDown() || any_key_down() || m_key_event;
             if (input) m_last_input = frame_start;
             int fb_w, fb_h;
             glfwGetFramebufferSize(m_window, &fb_w, &fb_h);
             bool resized = fb_w != m_last_fb_w || fb_h != m_last_fb_h;
             m_last_fb_w = fb_w;
             m_last_fb_h = fb_h;
-            if (new_image || resized || frame_start - m_last_input < std::chrono::milliseconds(500) || m_status != m_drawn_status) {
+            if (new_image || resized || frame_start - m_last_input < std::chrono::milliseconds(150) || m_status != m_drawn_status) {
                 m_drawn_status = m_status;
                 glViewport(0, 0, fb_w, fb_h);
                 glClearColor(0.08f, 0.08f, 0.08f, 1.0f);
@@ -142,6 +157,7 @@ public:
                 double s = std::chrono::duration<double>(frame_start - m_rate_window_start).count();
                 m_loop_fps = m_frames / s;
                 m_redraw_fps = m_redraws / s;
+                m_loop_fps_min = std::min(m_loop_fps_min, m_loop_fps);
                 m_frames = m_redraws = 0;
                 m_rate_window_start = frame_start;
             }
@@ -153,7 +169,20 @@ public:
             auto budget = std::chrono::microseconds(1000000 / 120);
             if (elapsed < budget) std::this_thread::sleep_for(budget - elapsed);
         }
+        print_session_summary();
         return 0;
+    }
+
+    /// One line on stderr about responsiveness: how fast changes showed, and the slowest UI second.
+    void print_session_summary() {
+        if (m_response_ms.empty()) {
+            std::fprintf(stderr, "glint: viewer: no changes; slowest UI second %.0f fps\n", m_loop_fps_min);
+            return;
+        }
+        std::vector<double> r = m_response_ms;
+        std::sort(r.begin(), r.end());
+        std::fprintf(stderr, "glint: viewer: %zu changes, response median %.1f ms, 90th %.1f ms, max %.1f ms; slowest UI second %.0f fps\n",
+                     r.size(), r[r.size() / 2], r[r.size() * 9 / 10], r.back(), m_loop_fps_min);
     }
 
 private:
@@ -191,6 +220,8 @@ private:
         m_first_change_frame_pending = true;
     }
 
+    bool pressed(int key) const { return std::find(m_pressed_keys.begin(), m_pressed_keys.end(), key) != m_pressed_keys.end(); }
+
     bool any_key_down() const {
         for (int key : {GLFW_KEY_W, GLFW_KEY_A, GLFW_KEY_S, GLFW_KEY_D, GLFW_KEY_Q, GLFW_KEY_E})
             if (glfwGetKey(m_window, key) == GLFW_PRESS) return true;
@@ -206,6 +237,8 @@ private:
         }
         if (m_frame.job == m_job && m_first_change_frame_pending) {
             m_last_response_ms = std::chrono::duration<double, std::milli>(Clock::now() - m_change_time).count();
+            if (m_scene_shown) m_response_ms.push_back(m_last_response_ms);  // not a scene's first appearance
+            m_scene_shown = true;
             m_first_change_frame_pending = false;
         }
         upload_image();
@@ -221,17 +254,19 @@ private:
     }
 
     void upload_image() {
-        if (m_frame.rgb.empty()) return;
+        if (!m_frame.rgb) return;
         m_shown_exposure = m_exposure;
-        m_display = tonemap_srgb8(m_frame.rgb, m_exposure);
+        m_display = tonemap_srgb8(*m_frame.rgb, m_exposure);
         glBindTexture(GL_TEXTURE_2D, m_image_texture);
         glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-        if (m_texture_w != m_frame.width || m_texture_h != m_frame.height) {
-            m_texture_w = m_frame.width;
-            m_texture_h = m_frame.height;
-            glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, m_frame.width, m_frame.height, 0, GL_RGB, GL_UNSIGNED_BYTE, m_display.data());
+        // A preview is a reduced image: the texture is that small and the quad enlarges it (nearest filter).
+        int w = m_frame.image_width, h = m_frame.image_height;
+        if (m_texture_w != w || m_texture_h != h) {
+            m_texture_w = w;
+            m_texture_h = h;
+            glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, w, h, 0, GL_RGB, GL_UNSIGNED_BYTE, m_display.data());
         } else {
-            glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, m_frame.width, m_frame.height, GL_RGB, GL_UNSIGNED_BYTE, m_display.data());
+            glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w, h, GL_RGB, GL_UNSIGNED_BYTE, m_display.data());
         }
     }
 
@@ -276,13 +311,19 @@ private:
     }
 
     void draw_image() {
-        if (m_texture_w == 0) return;
+        if (m_texture_w == 0 || m_frame.width != m_settings.width || m_frame.height != m_settings.height) return;
         ImVec2 origin;
         float scale;
         image_rect(origin, scale);
         ImVec2 end(origin.x + m_settings.width * scale, origin.y + m_settings.height * scale);
         ImDrawList* dl = ImGui::GetBackgroundDrawList();
-        dl->AddImage(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(m_image_texture)), origin, end);
+        // A preview's last row and column of blocks may be cut by the image edge: show only the covered part.
+        ImVec2 uv_max(1.0f, 1.0f);
+        if (m_frame.preview_block > 0 && m_texture_w > 0 && m_texture_h > 0) {
+            uv_max.x = static_cast<float>(m_settings.width) / (m_frame.preview_block * m_texture_w);
+            uv_max.y = static_cast<float>(m_settings.height) / (m_frame.preview_block * m_texture_h);
+        }
+        dl->AddImage(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(m_image_texture)), origin, end, ImVec2(0, 0), uv_max);
         if (m_overlay_valid) dl->AddImage(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(m_overlay_texture)), origin, end);
     }
 
@@ -340,26 +381,27 @@ private:
         ImGuiIO& io = ImGui::GetIO();
         CameraInput in;
         if (!io.WantCaptureKeyboard) {
-            auto down = [&](int key) { return glfwGetKey(m_window, key) == GLFW_PRESS; };
+            auto down = [&](int key) { return glfwGetKey(m_window, key) == GLFW_PRESS || pressed(key); };
             in.forward = down(GLFW_KEY_W);
             in.back = down(GLFW_KEY_S);
             in.left = down(GLFW_KEY_A);
             in.right = down(GLFW_KEY_D);
-            in.down = down(GLFW_KEY_Q);
+            in.down = down(GLFW_KEY_Q) && !m_quit_requested;
             in.up = down(GLFW_KEY_E);
             in.fast = down(GLFW_KEY_LEFT_SHIFT) || down(GLFW_KEY_RIGHT_SHIFT);
-            if (ImGui::IsKeyPressed(GLFW_KEY_TAB, false)) m_controller.toggle_mode();
-            if (ImGui::IsKeyPressed(GLFW_KEY_R, false)) {
+            if (pressed(GLFW_KEY_TAB)) m_controller.toggle_mode();
+            if (pressed(GLFW_KEY_R)) {
                 m_camera = m_scene.camera;
                 m_controller.reset(m_camera);
                 m_status = "camera reset to the scene's";
                 submit(true);
             }
-            if (ImGui::IsKeyPressed(GLFW_KEY_F12, false)) save_screenshot();
-            if (ImGui::IsKeyPressed(GLFW_KEY_F1, false)) m_show_help = !m_show_help;
+            if (pressed(GLFW_KEY_F12)) save_screenshot();
+            if (pressed(GLFW_KEY_F1)) m_show_help = !m_show_help;
             for (ImWchar c : io.InputQueueCharacters)
                 if (c == '?') m_show_help = !m_show_help;
-            if (ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false)) m_show_help = false;
+            if (pressed(GLFW_KEY_ESCAPE)) m_show_help = false;
+            if (m_quit_requested) glfwSetWindowShouldClose(m_window, GLFW_TRUE);
         }
         ImVec2 mouse = io.MousePos;
         if (!io.WantCaptureMouse) {
@@ -390,6 +432,8 @@ private:
             in.mouse_delta = Vec2(io.MouseDelta.x, io.MouseDelta.y);
         }
         if (m_controller.update(in, std::min(dt, 0.1f), m_camera)) submit(true);
+        m_key_event = !m_pressed_keys.empty();
+        m_pressed_keys.clear();
     }
 
     void draw_panels() {
@@ -485,13 +529,15 @@ private:
         if (m.type == MaterialType::metal) changed |= ImGui::SliderFloat("fuzz", &m.fuzz, 0.0f, 1.0f);
         if (m.type == MaterialType::dielectric) changed |= ImGui::SliderFloat("refractive index", &m.eta, 0.2f, 3.0f);
         if (m.type == MaterialType::diffuse_light) changed |= ImGui::Checkbox("two-sided", &m.two_sided);
-        if (object.density > 0.0f)
-            changed |= ImGui::DragFloat("medium density", &object.density, object.density * 0.01f, 1e-6f, 1e3f, "%.5f",
-                                        ImGuiSliderFlags_Logarithmic);
+        if (object.density > 0.0f &&
+            ImGui::DragFloat("medium density", &object.density, object.density * 0.01f, 1e-6f, 1e3f, "%.6f",
+                             ImGuiSliderFlags_Logarithmic)) {
+            object.density = std::max(object.density, 1e-6f);  // a medium stays a medium
+            changed = true;
+        }
         if (changed) {
             t.scale = std::max(t.scale, 1e-3f);
             m.eta = std::max(m.eta, 1e-3f);
-            object.density = std::max(object.density, 1e-6f);
             submit(false);  // tables only: nothing is rebuilt
         }
     }
@@ -547,6 +593,7 @@ private:
             {"R", "reset to the scene's camera"},
             {"F12", "save a screenshot (PNG and PFM)"},
             {"F1 or ?", "show or hide this help"},
+            {"Ctrl + Q", "quit"},
         };
         for (auto& row : rows) {
             ImGui::TextUnformatted(row[0]);
@@ -558,7 +605,7 @@ private:
 
     void draw_status() {
         ImVec2 size = ImGui::GetIO().DisplaySize;
-        ImGui::SetNextWindowPos(ImVec2(0, size.y), ImGuiCond_Always, ImVec2(0, 1));
+        ImGui::SetNextWindowPos(ImVec2(size.x, size.y), ImGuiCond_Always, ImVec2(1, 1));
         ImGui::SetNextWindowBgAlpha(0.6f);
         ImGui::Begin("##status", nullptr,
                      ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoSavedSettings |
@@ -576,8 +623,8 @@ private:
         std::string dir = m_options.screenshot_dir.empty() ? "." : m_options.screenshot_dir;
         std::string png = dir + "/" + screenshot_name(m_scene.name.empty() ? "scene" : m_scene.name, m_frame.spp, local_timestamp());
         std::string pfm = png.substr(0, png.size() - 4) + ".pfm";
-        Status a = save_png(png, m_frame.width, m_frame.height, tonemap_srgb8(m_frame.rgb, m_exposure));
-        Status b = a ? save_pfm(pfm, m_frame.width, m_frame.height, m_frame.rgb) : a;
+        Status a = save_png(png, m_frame.width, m_frame.height, tonemap_srgb8(*m_frame.rgb, m_exposure));
+        Status b = a ? save_pfm(pfm, m_frame.width, m_frame.height, *m_frame.rgb) : a;
         m_status = a && b ? "saved " + png + " and .pfm" : "screenshot failed: " + (a ? b.error() : a.error());
         std::fprintf(stderr, "glint: %s\n", m_status.c_str());
     }
@@ -586,8 +633,8 @@ private:
         if (m_options.screenshot.empty()) return 0;
         Result<ImageFormat> format = image_format_of(m_options.screenshot);
         Status s = *format == ImageFormat::png
-                       ? save_png(m_options.screenshot, m_frame.width, m_frame.height, tonemap_srgb8(m_frame.rgb, m_exposure))
-                       : save_pfm(m_options.screenshot, m_frame.width, m_frame.height, m_frame.rgb);
+                       ? save_png(m_options.screenshot, m_frame.width, m_frame.height, tonemap_srgb8(*m_frame.rgb, m_exposure))
+                       : save_pfm(m_options.screenshot, m_frame.width, m_frame.height, *m_frame.rgb);
         if (!s) {
             std::fprintf(stderr, "glint: error: %s\n", s.error().c_str());
             return 1;
@@ -632,7 +679,12 @@ private:
     int m_last_fb_w = 0, m_last_fb_h = 0;
     std::string m_drawn_status;
     int m_frames = 0, m_redraws = 0;
-    double m_loop_fps = 0.0, m_redraw_fps = 0.0;
+    double m_loop_fps = 0.0, m_redraw_fps = 0.0, m_loop_fps_min = 1e9;
+    std::vector<double> m_response_ms;
+    std::vector<int> m_pressed_keys;
+    bool m_key_event = false;
+    bool m_quit_requested = false;
+    bool m_scene_shown = false;
 };
 
 }  // namespace
@@ -682,6 +734,7 @@ int run_viewer(const ViewerOptions& options) {
     IMGUI_CHECKVERSION();
     ImGui::CreateContext();
     ImGui::StyleColorsDark();
+    glfwSetKeyCallback(window, Viewer::on_key);  // before ImGui's backend installs its own, which chains to it
     ImGui_ImplGlfw_InitForOpenGL(window, true);
     ImGui_ImplOpenGL3_Init("#version 330");
 

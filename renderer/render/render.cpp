@@ -71,8 +71,8 @@ bool render_pass(ThreadPool& pool, const CompiledScene& scene, const Camera& cam
 bool render_preview(ThreadPool& pool, const CompiledScene& scene, const Camera& camera, const RenderSettings& settings,
                     int block, std::vector<float>& rgb, const PassControl& control) {
     const int w = settings.width, h = settings.height;
-    rgb.resize(static_cast<size_t>(w) * h * 3);
     const int blocks_x = (w + block - 1) / block, blocks_y = (h + block - 1) / block;
+    rgb.resize(static_cast<size_t>(blocks_x) * blocks_y * 3);
     std::atomic<bool> cancelled{false};
     pool.parallel_for(blocks_y, [&](int by) {
         if (control.cancel && control.cancel->load(std::memory_order_relaxed)) {
@@ -86,13 +86,10 @@ bool render_preview(ThreadPool& pool, const CompiledScene& scene, const Camera& 
             int cx = (x0 + x1 - 1) / 2, cy = (y0 + y1 - 1) / 2;
             Color c = sample_pixel(scene, camera, settings, cx, cy, static_cast<uint64_t>(cy) * w + cx, 0, &rays);
             if (!is_finite(c)) c = Color(0.0f);
-            for (int y = y0; y < y1; ++y)
-                for (int x = x0; x < x1; ++x) {
-                    float* px = rgb.data() + (static_cast<size_t>(y) * w + x) * 3;
-                    px[0] = c.r;
-                    px[1] = c.g;
-                    px[2] = c.b;
-                }
+            float* px = rgb.data() + (static_cast<size_t>(by) * blocks_x + bx) * 3;
+            px[0] = c.r;
+            px[1] = c.g;
+            px[2] = c.b;
         }
         if (control.rays) *control.rays += rays;
     });
@@ -100,9 +97,14 @@ bool render_preview(ThreadPool& pool, const CompiledScene& scene, const Camera& 
 }
 
 std::vector<ObjectRef> render_object_ids(ThreadPool& pool, const CompiledScene& scene, const Camera& camera, int width,
-                                         int height) {
+                                         int height, const PassControl& control) {
     std::vector<ObjectRef> ids(static_cast<size_t>(width) * height);
+    std::atomic<bool> cancelled{false};
     pool.parallel_for(height, [&](int y) {
+        if (control.cancel && control.cancel->load(std::memory_order_relaxed)) {
+            cancelled = true;
+            return;
+        }
         for (int x = 0; x < width; ++x) {
             Ray ray = generate_ray(camera, Vec2(x + 0.5f, y + 0.5f), Vec2(0.5f), 0.0f);
             ray.origin = camera.origin;
@@ -113,6 +115,7 @@ std::vector<ObjectRef> render_object_ids(ThreadPool& pool, const CompiledScene& 
             ids[static_cast<size_t>(y) * width + x] = ref;
         }
     });
+    if (cancelled) ids.clear();
     return ids;
 }
 

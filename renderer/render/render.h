@@ -46,16 +46,18 @@ bool render_pass(ThreadPool& pool, const CompiledScene& scene, const Camera& cam
                  RenderState& state, int count, const PassControl& control = {});
 
 /// A quick look for interactive display only, never accumulated: one sample per `block` x `block` square
-/// of pixels (sample index 0 of the square's centre pixel), its radiance filling the square in `rgb`
-/// (linear, width x height x 3, row-major from the top). Returns false when cancelled.
+/// of pixels (sample index 0 of the square's centre pixel), written to `rgb` as a reduced image of
+/// ceil(width / block) x ceil(height / block) linear pixels, row-major from the top, for the display to
+/// enlarge. Returns false when cancelled.
 bool render_preview(ThreadPool& pool, const CompiledScene& scene, const Camera& camera, const RenderSettings& settings,
                     int block, std::vector<float>& rgb, const PassControl& control = {});
 
 /// The description object under each pixel's centre (primary ray, time 0, pinhole), row-major from the top;
 /// `instance` is `no_object` where the ray escapes. For selection highlights.
 inline constexpr uint32_t no_object = ~0u - 1;
+/// Empty when cancelled through `control`.
 std::vector<ObjectRef> render_object_ids(ThreadPool& pool, const CompiledScene& scene, const Camera& camera, int width,
-                                         int height);
+                                         int height, const PassControl& control = {});
 
 /// Display pixels (8-bit RGB, the books' gamma-2 tone map) of the state's current means.
 std::vector<uint8_t> resolve_display(const RenderState& state, float exposure = 1.0f);
