@@ -4,6 +4,7 @@
 #include "render/render.h"
 #include "scene/builtin_scenes.h"
 #include "sceneio/scene_json.h"
+#include "sceneio/scene_source.h"
 
 #include <chrono>
 #include <cstdio>
@@ -19,15 +20,6 @@ int usage_error(const std::string& message) {
 
 bool ends_with(const std::string& s, const std::string& suffix) {
     return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-/// A built-in scene by name, or a scene file when the argument names a .json file.
-Result<Scene> resolve_scene(const std::string& arg) {
-    if (ends_with(arg, ".json") || arg.find('/') != std::string::npos) return load_scene_json(arg);
-    if (std::optional<Scene> s = make_builtin_scene(arg)) return std::move(*s);
-    std::string known;
-    for (const BuiltinScene& b : builtin_scenes()) known += (known.empty() ? "" : ", ") + std::string(b.name);
-    return Error{"unknown scene '" + arg + "' (known: " + known + "; or a .json scene file)"};
 }
 
 /// Prints a progress bar on stderr when it is a terminal.
@@ -67,7 +59,7 @@ int run_render(const RenderOptions& o) {
                                {"--depth", o.depth}, {"--threads", o.threads}})
         if (value && *value <= 0) return usage_error(std::string(name) + " must be a positive integer, got " + std::to_string(*value));
 
-    Result<Scene> scene = resolve_scene(o.scene);
+    Result<Scene> scene = load_scene_source(o.scene);
     if (!scene) return usage_error(scene.error());
     const RenderDefaults& d = scene->defaults;
 
@@ -118,7 +110,7 @@ int run_render(const RenderOptions& o) {
 
 int run_export(const ExportOptions& o) {
     if (!ends_with(o.out, ".json")) return usage_error(o.out + ": the exported scene file must end in .json");
-    Result<Scene> scene = resolve_scene(o.scene);
+    Result<Scene> scene = load_scene_source(o.scene);
     if (!scene) return usage_error(scene.error());
     if (Status s = save_scene_json(*scene, o.out); !s) return usage_error(s.error());
     std::fprintf(stderr, "glint: wrote %s\n", o.out.c_str());

@@ -14,6 +14,7 @@ add_library(glint_renderer STATIC
   scene/compiled_scene.cpp
   scene/scene.cpp
   sceneio/scene_json.cpp
+  sceneio/scene_source.cpp
   texture/image.cpp
   texture/perlin.cpp
   texture/texture.cpp

@@ -147,8 +147,8 @@ void RenderWorker::run() {
         frame.rays_per_second = rays.load() / std::max(frame.seconds, 1e-9);
         frame.idle = false;
         publish(frame);
-        // The object-id image waits until the first preview is up, so the picture answers first.
-        if (!ids && !m_cancel) {
+        // The object-id image waits until the previews are up, so the picture answers and sharpens first.
+        if (!ids && !m_cancel && preview_stage >= std::size(preview_blocks)) {
             std::vector<ObjectRef> v = render_object_ids(*pool, *job.scene, camera, job.settings.width, job.settings.height, control);
             if (!v.empty()) {
                 ids = std::make_shared<const std::vector<ObjectRef>>(std::move(v));

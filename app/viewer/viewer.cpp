@@ -2,7 +2,7 @@
 
 #include "film/image_io.h"
 #include "scene/builtin_scenes.h"
-#include "sceneio/scene_json.h"
+#include "sceneio/scene_source.h"
 #include "viewer/camera_controller.h"
 #include "viewer/render_worker.h"
 #include "viewer/screenshot_name.h"
@@ -30,18 +30,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 const char* const material_type_names[] = {"lambertian", "metal", "dielectric", "diffuse_light", "isotropic"};
-
-bool ends_with(const std::string& s, const std::string& suffix) {
-    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-Result<Scene> load_any_scene(const std::string& arg) {
-    if (ends_with(arg, ".json") || arg.find('/') != std::string::npos) return load_scene_json(arg);
-    if (std::optional<Scene> s = make_builtin_scene(arg)) return std::move(*s);
-    std::string known;
-    for (const BuiltinScene& b : builtin_scenes()) known += (known.empty() ? "" : ", ") + std::string(b.name);
-    return Error{"unknown scene '" + arg + "' (known: " + known + "; or a .json scene file)"};
-}
 
 std::string local_timestamp() {
     std::time_t now = std::time(nullptr);
@@ -80,7 +68,7 @@ public:
 
     /// Loads a scene and starts rendering it; on failure keeps the current one and says why.
     bool open_scene(const std::string& arg) {
-        Result<Scene> scene = load_any_scene(arg);
+        Result<Scene> scene = load_scene_source(arg);
         if (!scene) return fail(scene.error());
         Result<CompiledScene> compiled = compile_scene(*scene);
         if (!compiled) return fail(arg + ": " + compiled.error());
