@@ -67,6 +67,10 @@ int main(int argc, char** argv) {
                      view_size.c_str());
         return exit_usage;
     }
+    if (static_cast<long long>(std::stoi(m[1])) * std::stoi(m[2]) > (1ll << 26)) {
+        std::fprintf(stderr, "glint: error: --size %s is too large for the viewer (at most 2^26 pixels)\n", view_size.c_str());
+        return exit_usage;
+    }
     if (view_threads < 0) {
         std::fprintf(stderr, "glint: error: --threads must be a positive integer, got %d\n", view_threads);
         return exit_usage;

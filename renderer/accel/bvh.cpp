@@ -1,7 +1,6 @@
 #include "accel/bvh.h"
 
 #include <algorithm>
-#include <cassert>
 
 namespace glint {
 namespace {

@@ -3,7 +3,6 @@
 #include "math/rng.h"
 
 #include <map>
-#include <tuple>
 
 namespace glint {
 namespace {
