@@ -11,6 +11,13 @@
 #include <cstdio>
 #include <regex>
 
+namespace {
+/// Rejects a leading minus sign, which CLI11 would otherwise wrap around into an unsigned seed.
+const CLI::Validator non_negative_integer(
+    [](std::string& value) { return !value.empty() && value[0] == '-' ? std::string("must be a non-negative integer") : std::string(); },
+    "UINT");
+}  // namespace
+
 int main(int argc, char** argv) {
     using namespace glint::app;
     CLI::App app{"Glint: a progressive CPU path tracer for the scenes of \"Ray Tracing in One Weekend\"", "glint"};
@@ -22,7 +29,7 @@ int main(int argc, char** argv) {
     int view_threads = 0, exit_after_spp = 0;
     app.add_option("--scene", view_scene, "Viewer: built-in scene name or a .json scene file (default cover)");
     app.add_option("--size", view_size, "Viewer: render and window size, WxH (default 1280x720)");
-    app.add_option("--seed", view_seed, "Viewer: random seed (default 0)");
+    app.add_option("--seed", view_seed, "Viewer: random seed (default 0)")->check(non_negative_integer);
     app.add_option("--threads", view_threads, "Viewer: render threads (default: all hardware threads)");
     app.add_option("--screenshot-dir", screenshot_dir, "Viewer: folder for F12 screenshots (default: the working directory)");
     app.add_option("--exit-after-spp", exit_after_spp, "Viewer: render to N samples per pixel at full resolution, then exit");
@@ -38,7 +45,7 @@ int main(int argc, char** argv) {
     render_cmd->add_option("--height", render.height, "Image height in pixels (default: from the width and the scene's aspect)");
     render_cmd->add_option("--spp", render.spp, "Samples per pixel (default: the scene's)");
     render_cmd->add_option("--depth", render.depth, "Maximum path segments (default: the scene's)");
-    render_cmd->add_option("--seed", render.seed, "Random seed (default 0)");
+    render_cmd->add_option("--seed", render.seed, "Random seed (default 0)")->check(non_negative_integer);
     render_cmd->add_option("--threads", render.threads, "Render threads (default: all hardware threads)");
 
     ExportOptions exp;

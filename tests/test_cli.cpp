@@ -123,6 +123,9 @@ TEST(Cli, BadInputIsOneLineExitTwoAndNoFile) {
     expect_usage_error("render --scene cover --out " + out + " --height -4", "--height must be a positive integer", out);
     expect_usage_error("render --scene cover --out " + out + " --spp 0", "--spp must be a positive integer", out);
     expect_usage_error("render --scene cover --out " + out + " --depth -1", "--depth", out);
+    expect_usage_error("render --scene cover --out " + out + " --seed -1", "--seed", out);
+    expect_usage_error("render --scene cover --out " + out + " --threads 0", "--threads must be a positive integer", out);
+    expect_usage_error("render --scene cover --out " + out + " --width 100000 --height 100000", "too large", out);
     expect_usage_error("render --scene cover --out " + out + " --frobnicate 3", "frobnicate", out);
     expect_usage_error("render --scene cover", "--out", out);
     expect_usage_error("render --scene cover --out /nonexistent/dir/x.png --spp 1", "/nonexistent/dir/x.png", out);
