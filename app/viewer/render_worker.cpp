@@ -1,5 +1,6 @@
 #include "viewer/render_worker.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include <sys/resource.h>
@@ -64,6 +65,7 @@ void RenderWorker::run() {
     bool needs_reset = false;
     Clock::time_point started;
     std::atomic<uint64_t> rays{0};
+    std::vector<std::shared_ptr<std::vector<float>>> buffers;  // resolved images, reused once the UI lets go
 
     for (;;) {
         {
@@ -132,12 +134,32 @@ void RenderWorker::run() {
             }
             completed = render_pass(*pool, *job.scene, camera, job.settings, state, 1, control);
             if (completed) {
-                frame.rgb = std::make_shared<const std::vector<float>>(state.film.linear_rgb());
+                // Resolve on every thread into a buffer nobody else holds any more (no fresh pages each pass).
+                std::shared_ptr<std::vector<float>> out;
+                for (auto& b : buffers)
+                    if (b.use_count() == 1) out = b;
+                if (!out) out = buffers.emplace_back(std::make_shared<std::vector<float>>());
+                const Film& film = state.film;
+                out->resize(static_cast<size_t>(film.width()) * film.height() * 3);
+                constexpr int rows_per_item = 16;
+                int items = (film.height() + rows_per_item - 1) / rows_per_item;
+                std::vector<Film::ErrorSum> errors(static_cast<size_t>(items));
+                pool->parallel_for(items, [&](int i) {
+                    int y0 = i * rows_per_item, y1 = std::min(y0 + rows_per_item, film.height());
+                    film.linear_rgb_rows(y0, y1, out->data());
+                    errors[static_cast<size_t>(i)] = film.relative_error_rows(y0, y1);
+                });
+                Film::ErrorSum total;
+                for (const Film::ErrorSum& e : errors) {
+                    total.sum += e.sum;
+                    total.pixels += e.pixels;
+                }
+                frame.rgb = out;
                 frame.image_width = job.settings.width;
                 frame.image_height = job.settings.height;
                 frame.preview_block = 0;
                 frame.spp = state.samples;
-                frame.relative_error = state.film.mean_relative_error();
+                frame.relative_error = total.pixels ? total.sum / static_cast<double>(total.pixels) : 0.0;
             }
         }
         if (!completed) continue;  // a new job arrived: pick it up

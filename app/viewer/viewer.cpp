@@ -244,7 +244,7 @@ private:
     void upload_image() {
         if (!m_frame.rgb) return;
         m_shown_exposure = m_exposure;
-        m_display = tonemap_srgb8(*m_frame.rgb, m_exposure);
+        tonemap_srgb8(*m_frame.rgb, m_exposure, m_display);
         glBindTexture(GL_TEXTURE_2D, m_image_texture);
         glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
         // A preview is a reduced image: the texture is that small and the quad enlarges it (nearest filter).

@@ -20,15 +20,19 @@ Color Film::mean(int x, int y) const {
 
 std::vector<float> Film::linear_rgb() const {
     std::vector<float> out(m_pixels.size() * 3);
-    for (int y = 0; y < m_height; ++y)
+    linear_rgb_rows(0, m_height, out.data());
+    return out;
+}
+
+void Film::linear_rgb_rows(int y0, int y1, float* out) const {
+    for (int y = y0; y < y1; ++y)
         for (int x = 0; x < m_width; ++x) {
             Color c = mean(x, y);
-            size_t i = (static_cast<size_t>(y) * m_width + x) * 3;
-            out[i] = c.r;
-            out[i + 1] = c.g;
-            out[i + 2] = c.b;
+            float* px = out + (static_cast<size_t>(y) * m_width + x) * 3;
+            px[0] = c.r;
+            px[1] = c.g;
+            px[2] = c.b;
         }
-    return out;
 }
 
 uint64_t Film::total_samples() const {
@@ -38,17 +42,22 @@ uint64_t Film::total_samples() const {
 }
 
 double Film::mean_relative_error() const {
-    double total = 0.0;
-    size_t counted = 0;
-    for (const PixelAccum& p : m_pixels) {
+    ErrorSum e = relative_error_rows(0, m_height);
+    return e.pixels ? e.sum / static_cast<double>(e.pixels) : std::numeric_limits<double>::infinity();
+}
+
+Film::ErrorSum Film::relative_error_rows(int y0, int y1) const {
+    ErrorSum e;
+    for (size_t i = static_cast<size_t>(y0) * m_width; i < static_cast<size_t>(y1) * m_width; ++i) {
+        const PixelAccum& p = m_pixels[i];
         if (p.count < 2) continue;
         double n = p.count;
         double mean = luminance(p.sum[0], p.sum[1], p.sum[2]) / n;
         double variance = std::max(0.0, (p.luminance_sq_sum - n * mean * mean) / (n - 1.0));
-        total += std::sqrt(variance / n) / std::max(mean, 1e-3);
-        ++counted;
+        e.sum += std::sqrt(variance / n) / std::max(mean, 1e-3);
+        ++e.pixels;
     }
-    return counted ? total / static_cast<double>(counted) : std::numeric_limits<double>::infinity();
+    return e;
 }
 
 uint64_t Film::dropped_samples() const {
@@ -58,17 +67,25 @@ uint64_t Film::dropped_samples() const {
 }
 
 uint8_t tonemap_channel(float linear, float exposure) {
+    // Written without branches on the value, so that the loop below vectorises; NaN maps to 0.
     float v = linear * exposure;
-    float g = v > 0.0f ? std::sqrt(v) : 0.0f;
-    return static_cast<uint8_t>(256.0f * std::clamp(g, 0.0f, 0.999f));
+    v = v > 0.0f ? v : 0.0f;
+    float g = std::sqrt(v);
+    g = g < 0.999f ? g : 0.999f;
+    return static_cast<uint8_t>(256.0f * g);
 }
 
 std::vector<uint8_t> tonemap_srgb8(const Film& film, float exposure) { return tonemap_srgb8(film.linear_rgb(), exposure); }
 
 std::vector<uint8_t> tonemap_srgb8(const std::vector<float>& rgb, float exposure) {
-    std::vector<uint8_t> out(rgb.size());
-    for (size_t i = 0; i < rgb.size(); ++i) out[i] = tonemap_channel(rgb[i], exposure);
+    std::vector<uint8_t> out;
+    tonemap_srgb8(rgb, exposure, out);
     return out;
+}
+
+void tonemap_srgb8(const std::vector<float>& rgb, float exposure, std::vector<uint8_t>& out) {
+    out.resize(rgb.size());
+    for (size_t i = 0; i < rgb.size(); ++i) out[i] = tonemap_channel(rgb[i], exposure);
 }
 
 }  // namespace glint

@@ -45,11 +45,20 @@ public:
     Color mean(int x, int y) const;
     /// Mean radiance of every pixel, row-major from the top, 3 floats a pixel.
     std::vector<float> linear_rgb() const;
+    /// The same for rows [y0, y1) only, written at their place in `out` (width x height x 3 floats), so that
+    /// threads can share the work.
+    void linear_rgb_rows(int y0, int y1, float* out) const;
     uint64_t total_samples() const;
     /// Mean over pixels of the relative standard error of each pixel's mean luminance (standard error over
     /// max(mean, 1e-3)): an estimate of the noise left. Pixels with fewer than two samples are skipped;
     /// infinity when none has two.
     double mean_relative_error() const;
+    /// The parts of mean_relative_error() for rows [y0, y1): the sum of the pixels' relative errors and their count.
+    struct ErrorSum {
+        double sum = 0.0;
+        size_t pixels = 0;
+    };
+    ErrorSum relative_error_rows(int y0, int y1) const;
     uint64_t dropped_samples() const;
 
 private:
@@ -64,5 +73,7 @@ uint8_t tonemap_channel(float linear, float exposure = 1.0f);
 std::vector<uint8_t> tonemap_srgb8(const Film& film, float exposure = 1.0f);
 /// The same for linear RGB floats, 3 a pixel.
 std::vector<uint8_t> tonemap_srgb8(const std::vector<float>& rgb, float exposure = 1.0f);
+/// The same into `out`, reusing its storage (a display that resolves every frame avoids fresh pages).
+void tonemap_srgb8(const std::vector<float>& rgb, float exposure, std::vector<uint8_t>& out);
 
 }  // namespace glint
