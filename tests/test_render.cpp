@@ -6,34 +6,7 @@
 using namespace glint;
 using glint::test::compile_ok;
 
-namespace {
-
-struct Rendered {
-    RenderState state;
-    RenderSettings settings;
-};
-
-Rendered render(const Scene& scene, int width, int height, int spp, int threads, uint64_t seed = 0, int passes = 1) {
-    CompiledScene c = compile_ok(scene);
-    RenderSettings settings;
-    settings.width = width;
-    settings.height = height;
-    settings.samples_per_pixel = spp;
-    settings.max_depth = scene.defaults.max_depth;
-    settings.seed = seed;
-    Camera cam = make_camera(scene.camera, width, height);
-    RenderState state = make_render_state(settings);
-    ThreadPool pool(threads);
-    int done = 0;
-    for (int p = 0; p < passes; ++p) {
-        int count = p + 1 == passes ? spp - done : spp / passes;
-        EXPECT_TRUE(render_pass(pool, c, cam, settings, state, count));
-        done += count;
-    }
-    return {std::move(state), settings};
-}
-
-}  // namespace
+using glint::test::render_scene;
 
 TEST(Render, FurnaceConvexLambertianSphereReflectsItsAlbedo) {
     // A convex Lambertian sphere under a uniform white sky: every path reflects once and escapes, so each
@@ -44,8 +17,8 @@ TEST(Render, FurnaceConvexLambertianSphereReflectsItsAlbedo) {
     s.camera.look_at = Vec3(0);
     s.camera.vfov = 30.0f;
     s.add(SphereShape{Vec3(0), 1.0f, std::nullopt}, add_lambertian(s, Color(0.25f, 0.5f, 0.75f)));
-    Rendered r = render(s, 32, 32, 8, 2);
-    const Film& f = r.state.film;
+    RenderState r = render_scene(s, 32, 32, 8, 2);
+    const Film& f = r.film;
     EXPECT_NEAR(f.mean(16, 16).r, 0.25f, 1e-6f);
     EXPECT_NEAR(f.mean(16, 16).b, 0.75f, 1e-6f);
     EXPECT_NEAR(f.mean(0, 0).g, 1.0f, 1e-6f);
@@ -70,21 +43,21 @@ TEST(Render, WhiteFurnaceInsideClosedDiffuseBoxIsEmissionOverAbsorption) {
     Material glow{MaterialType::diffuse_light, s.add_solid(Color(1.0f))};
     uint32_t light = s.add_material(glow);
     s.add(BoxShape{Vec3(-2), Vec3(2)}, light);
-    Rendered r = render(s, 8, 8, 4, 1);
-    EXPECT_NEAR(r.state.film.mean(3, 3).r, 1.0f, 1e-6f);  // lights do not scatter: one segment
+    RenderState r = render_scene(s, 8, 8, 4, 1);
+    EXPECT_NEAR(r.film.mean(3, 3).r, 1.0f, 1e-6f);  // lights do not scatter: one segment
 }
 
 TEST(Render, SameImageForOneAndTwoThreadsAndAnyPassSplit) {
     Scene scene = *make_builtin_scene("cover");
-    Rendered a = render(scene, 48, 27, 6, 1, 42);
-    Rendered b = render(scene, 48, 27, 6, 2, 42);
-    Rendered c = render(scene, 48, 27, 6, 2, 42, 3);
-    std::vector<uint8_t> pa = resolve_display(a.state), pb = resolve_display(b.state), pc = resolve_display(c.state);
+    RenderState a = render_scene(scene, 48, 27, 6, 1, 42);
+    RenderState b = render_scene(scene, 48, 27, 6, 2, 42);
+    RenderState c = render_scene(scene, 48, 27, 6, 2, 42, 3);
+    std::vector<uint8_t> pa = resolve_display(a), pb = resolve_display(b), pc = resolve_display(c);
     EXPECT_EQ(pa, pb);
     EXPECT_EQ(pa, pc);
-    EXPECT_EQ(a.state.film.linear_rgb(), c.state.film.linear_rgb());
-    Rendered d = render(scene, 48, 27, 6, 2, 43);
-    EXPECT_NE(resolve_display(d.state), pa);  // the seed matters
+    EXPECT_EQ(a.film.linear_rgb(), c.film.linear_rgb());
+    RenderState d = render_scene(scene, 48, 27, 6, 2, 43);
+    EXPECT_NE(resolve_display(d), pa);  // the seed matters
 }
 
 TEST(Render, CancelledPassReportsItAndDoesNotCountSamples) {
@@ -149,12 +122,12 @@ TEST(Render, ObjectIdsNameTheObjectUnderEachPixel) {
 TEST(Film, RelativeErrorShrinksWithSamples) {
     // Under the sky every path finds light, so every pixel's variance estimate is meaningful.
     Scene scene = *make_builtin_scene("three-spheres");
-    Rendered few = render(scene, 32, 18, 4, 2);
-    Rendered many = render(scene, 32, 18, 64, 2);
-    double e4 = few.state.film.mean_relative_error(), e64 = many.state.film.mean_relative_error();
+    RenderState few = render_scene(scene, 32, 18, 4, 2);
+    RenderState many = render_scene(scene, 32, 18, 64, 2);
+    double e4 = few.film.mean_relative_error(), e64 = many.film.mean_relative_error();
     EXPECT_GT(e4, 0.0);
     EXPECT_NEAR(e64 / e4, 0.25, 0.1);  // the standard error falls as 1 / sqrt(samples)
-    EXPECT_TRUE(std::isinf(render(scene, 8, 8, 1, 1).state.film.mean_relative_error()));
+    EXPECT_TRUE(std::isinf(render_scene(scene, 8, 8, 1, 1).film.mean_relative_error()));
 }
 
 TEST(Render, DensityEditInPlaceChangesTheMedium) {

@@ -9,17 +9,7 @@ using glint::test::compile_ok;
 
 namespace {
 
-std::vector<float> render_small(const Scene& scene) {
-    CompiledScene c = compile_ok(scene);
-    RenderSettings settings;
-    settings.width = 24;
-    settings.height = 24;
-    settings.max_depth = scene.defaults.max_depth;
-    RenderState state = make_render_state(settings);
-    ThreadPool pool(2);
-    EXPECT_TRUE(render_pass(pool, c, make_camera(scene.camera, 24, 24), settings, state, 2));
-    return state.film.linear_rgb();
-}
+std::vector<float> render_small(const Scene& scene) { return glint::test::render_scene(scene, 24, 24, 2).film.linear_rgb(); }
 
 std::string error_of(const std::string& text) {
     Result<Scene> s = parse_scene_json(text, "test.json");

@@ -135,15 +135,8 @@ TEST(BuiltinScenes, EveryOneRendersSmallWithoutNaNAndNotBlack) {
         SCOPED_TRACE(std::string(b.name));
         Scene scene = *make_builtin_scene(b.name);
         EXPECT_EQ(scene.name, b.name);
-        CompiledScene c = compile_ok(scene);
-        EXPECT_EQ(c.warnings.size(), 0u);
-        RenderSettings settings;
-        settings.width = 32;
-        settings.height = 18;
-        settings.max_depth = scene.defaults.max_depth;
-        RenderState state = make_render_state(settings);
-        ThreadPool pool(2);
-        ASSERT_TRUE(render_pass(pool, c, make_camera(scene.camera, 32, 18), settings, state, 4));
+        EXPECT_EQ(compile_ok(scene).warnings.size(), 0u);
+        RenderState state = glint::test::render_scene(scene, 32, 18, 4);
         EXPECT_EQ(state.film.dropped_samples(), 0u);
         double sum = 0;
         for (float v : state.film.linear_rgb()) {

@@ -29,7 +29,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-const char* const material_type_names[] = {"lambertian", "metal", "dielectric", "diffuse_light", "isotropic"};
 
 std::string local_timestamp() {
     std::time_t now = std::time(nullptr);
@@ -492,7 +491,7 @@ private:
                     m_selected->object, object.material, sharing > 1 ? " (shared)" : "");
         bool changed = false;
         int type = static_cast<int>(m.type);
-        if (ImGui::Combo("type", &type, material_type_names, IM_ARRAYSIZE(material_type_names))) {
+        if (ImGui::Combo("type", &type, material_type_names, material_type_count)) {
             m.type = static_cast<MaterialType>(type);
             changed = true;
         }

@@ -8,6 +8,11 @@
 namespace glint {
 
 enum class MaterialType : uint8_t { lambertian, metal, dielectric, diffuse_light, isotropic };
+inline constexpr int material_type_count = 5;
+
+/// The name scene files and the UI use for each type, indexed by the enum's value.
+inline constexpr const char* material_type_names[material_type_count] = {"lambertian", "metal", "dielectric",
+                                                                         "diffuse_light", "isotropic"};
 
 struct Material {
     MaterialType type = MaterialType::lambertian;

@@ -591,8 +591,7 @@ std::string scene_to_json(const Scene& s) {
         const Material& m = s.materials[i].params;
         ojson j;
         if (mat_refs[i].is_string()) j["name"] = s.materials[i].name;
-        const char* types[] = {"lambertian", "metal", "dielectric", "diffuse_light", "isotropic"};
-        j["type"] = types[static_cast<int>(m.type)];
+        j["type"] = material_type_names[static_cast<int>(m.type)];
         j["texture"] = m.texture < tex_refs.size() ? tex_refs[m.texture] : ojson(m.texture);
         if (m.type == MaterialType::metal) j["fuzz"] = num(m.fuzz);
         if (m.type == MaterialType::dielectric) j["eta"] = num(m.eta);
