@@ -425,8 +425,10 @@ private:
 
     void draw_panels() {
         ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
-        ImGui::SetNextWindowSize(ImVec2(420, 0), ImGuiCond_FirstUseEver);
-        ImGui::SetNextWindowCollapsed(m_options.exit_after_spp > 0, ImGuiCond_FirstUseEver);
+        ImVec2 display = ImGui::GetIO().DisplaySize;
+        ImGui::SetNextWindowSize(ImVec2(std::min(420.0f, display.x - 20.0f), 0), ImGuiCond_FirstUseEver);
+        // Scripted runs and small windows start with the panel folded, so that the picture shows.
+        ImGui::SetNextWindowCollapsed(m_options.exit_after_spp > 0 || display.x < 900.0f, ImGuiCond_FirstUseEver);
         if (ImGui::Begin("Glint")) {
             ImGui::PushItemWidth(-150.0f);  // room for the labels
             if (ImGui::CollapsingHeader("Scene", ImGuiTreeNodeFlags_DefaultOpen)) scene_panel();
