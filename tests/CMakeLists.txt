@@ -22,7 +22,8 @@ target_compile_features(glint_tests PRIVATE cxx_std_20)
 target_link_libraries(glint_tests PRIVATE glint::renderer glint::viewer_core glint::stb glint::gtest glint::warnings glint::sanitize)
 target_compile_definitions(glint_tests PRIVATE
   GLINT_EXECUTABLE="$<TARGET_FILE:glint>"
-  GLINT_TEST_TMPDIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  GLINT_TEST_TMPDIR="${CMAKE_CURRENT_BINARY_DIR}/tmp"
+  GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(glint_tests glint)
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 gtest_discover_tests(glint_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -178,3 +178,12 @@ TEST(Cli, ViewerOptionsAreValidated) {
     expect_usage_error("--screenshot " + out, "--exit-after-spp", out);
     expect_usage_error("--exit-after-spp -3", "--exit-after-spp", out);
 }
+
+TEST(Cli, RendersTheExampleSceneFileOfTheDocs) {
+    std::string out = temp_path("example.png");
+    GlintRun r = run_glint("render --scene " + std::string(GLINT_SOURCE_DIR) + "/assets/scenes/example.json --out " + out +
+                           " --width 48 --spp 2");
+    EXPECT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("48x27"), std::string::npos) << r.err;
+    EXPECT_TRUE(exists(out));
+}
