@@ -35,6 +35,8 @@ if(GLINT_HAVE_VIEWER_DEPS)
     add_test(NAME Viewer.MatchesRender.${scene}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/viewer_matches_render.sh $<TARGET_FILE:glint> ${CMAKE_CURRENT_BINARY_DIR}/tmp ${scene})
     # Mesa's and X's own allocations are not ours to leak-check; everything else stays under the sanitizers.
-    set_tests_properties(Viewer.MatchesRender.${scene} PROPERTIES TIMEOUT 300 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+    # One at a time: two `xvfb-run -a` starting together can pick the same display number.
+    set_tests_properties(Viewer.MatchesRender.${scene} PROPERTIES TIMEOUT 300 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0"
+                         RESOURCE_LOCK xvfb)
   endforeach()
 endif()
