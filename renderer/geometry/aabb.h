@@ -41,15 +41,21 @@ inline Aabb merge(Aabb a, const Aabb& b) {
     return a;
 }
 
+/// max(a, b) that returns b when a is NaN; one maxss, where std::fmax is a library call.
+inline float max_or_second(float a, float b) { return a > b ? a : b; }
+/// min(a, b) that returns b when a is NaN.
+inline float min_or_second(float a, float b) { return a < b ? a : b; }
+
 /// Slab test of a ray (given its reciprocal direction) against a box over (t_min, t_max).
 /// Returns the entry distance, or +infinity when the ray misses.
 inline float intersect_aabb(const Aabb& box, Vec3 origin, Vec3 inv_dir, float t_min, float t_max) {
     Vec3 t0 = (box.lower - origin) * inv_dir;
     Vec3 t1 = (box.upper - origin) * inv_dir;
     Vec3 tn = glm::min(t0, t1), tf = glm::max(t0, t1);
-    // fmax/fmin drop the NaN that 0 * inf gives for a ray lying in a slab's plane.
-    float enter = std::fmax(std::fmax(tn.x, tn.y), std::fmax(tn.z, t_min));
-    float exit = std::fmin(std::fmin(tf.x, tf.y), std::fmin(tf.z, t_max));
+    // A ray lying in a slab's plane gives 0 * inf = NaN for that axis: the NaN is dropped, since t_min and
+    // t_max, the innermost second operands, are never NaN.
+    float enter = max_or_second(tn.x, max_or_second(tn.y, max_or_second(tn.z, t_min)));
+    float exit = min_or_second(tf.x, min_or_second(tf.y, min_or_second(tf.z, t_max)));
     // Conservative rounding (Ize 2013): widen the exit by 2 ulps' worth.
     return enter <= exit * 1.00000024f ? enter : infinity;
 }
