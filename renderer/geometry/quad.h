@@ -34,7 +34,8 @@ inline Aabb quad_bounds(const Quad& quad) {
 /// Distance in (t_min, t_max) where the ray meets the quad, with its (a, b) coordinates in `uv`.
 inline bool intersect_quad(const QuadPrim& quad, const Ray& ray, float t_min, float t_max, float* t, Vec2* uv) {
     float denom = dot(quad.normal, ray.direction);
-    if (std::fabs(denom) < 1e-12f * length(ray.direction)) return false;  // parallel to the plane
+    // Parallel to the plane: |denom| < 1e-12 |direction|, squared to spare a square root per test.
+    if (denom * denom < 1e-24f * dot(ray.direction, ray.direction)) return false;
     float th = (quad.plane_d - dot(quad.normal, ray.origin)) / denom;
     if (!(th > t_min && th < t_max)) return false;
     Vec3 offset = ray.at(th) - quad.q;
