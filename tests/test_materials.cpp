@@ -1,6 +1,10 @@
 #include "test_util.h"
 
 #include "material/material.h"
+#include "math/sampling.h"
+
+#include <algorithm>
+#include <vector>
 
 using namespace glint;
 
@@ -109,4 +113,91 @@ TEST(Material, IsotropicScattersUniformly) {
     }
     EXPECT_LT(length(mean / float(n)), 0.02f);
     EXPECT_NEAR(forward / double(n), 0.5, 0.01);
+}
+
+namespace {
+
+/// Pearson's chi-square of scattered directions against a pdf given as its integral over (cos theta, phi)
+/// bins about +z; returns the statistic, with `dof` set to the number of bins used minus one.
+template <class Sample, class BinProbability>
+double chi_square(Sample sample, BinProbability probability, int samples, int* dof) {
+    constexpr int mu_bins = 10, phi_bins = 20;
+    std::vector<double> observed(mu_bins * phi_bins, 0.0);
+    for (int i = 0; i < samples; ++i) {
+        Vec3 d = sample();
+        double mu = std::clamp(static_cast<double>(d.z), -1.0, 1.0);
+        double phi = std::atan2(d.y, d.x) + pi;
+        int a = std::min(static_cast<int>((mu + 1.0) / 2.0 * mu_bins), mu_bins - 1);
+        int b = std::min(static_cast<int>(phi / (2.0 * pi) * phi_bins), phi_bins - 1);
+        observed[a * phi_bins + b] += 1.0;
+    }
+    double chi2 = 0.0;
+    int used = 0;
+    for (int a = 0; a < mu_bins; ++a)
+        for (int b = 0; b < phi_bins; ++b) {
+            double mu0 = -1.0 + 2.0 * a / mu_bins, mu1 = -1.0 + 2.0 * (a + 1) / mu_bins;
+            double expected = samples * probability(mu0, mu1) / phi_bins;  // both pdfs below are isotropic in phi
+            double o = observed[a * phi_bins + b];
+            if (expected < 5.0) {
+                EXPECT_EQ(o, 0.0) << "samples where the pdf is zero, bin " << a << "," << b;
+                continue;
+            }
+            chi2 += (o - expected) * (o - expected) / expected;
+            ++used;
+        }
+    *dof = used - 1;
+    return chi2;
+}
+
+/// Upper critical value of chi-square at significance 1e-4 (Wilson-Hilferty approximation).
+double chi_square_critical(int dof) {
+    const double z = 3.719;  // standard normal quantile at 1 - 1e-4
+    double k = dof, h = 2.0 / (9.0 * k);
+    return k * std::pow(1.0 - h + z * std::sqrt(h), 3.0);
+}
+
+}  // namespace
+
+TEST(Material, LambertianPassesChiSquareAgainstCosinePdf) {
+    Material m{MaterialType::lambertian};
+    Rng rng(11, 12);
+    int dof = 0;
+    double chi2 = chi_square(
+        [&] {
+            Scatter s;
+            sample_scatter(m, Color(1.0f), Vec3(0, 0, -1), up_facing(), rng, &s);
+            return s.direction;
+        },
+        // cos(theta) / pi over the upper hemisphere: the mass between mu0 and mu1 is mu1^2 - mu0^2.
+        [](double mu0, double mu1) { return mu1 <= 0.0 ? 0.0 : mu1 * mu1 - std::max(mu0, 0.0) * std::max(mu0, 0.0); },
+        200000, &dof);
+    EXPECT_LT(chi2, chi_square_critical(dof)) << "dof " << dof;
+}
+
+TEST(Material, IsotropicPassesChiSquareAgainstUniformSpherePdf) {
+    Material m{MaterialType::isotropic};
+    Rng rng(13, 14);
+    int dof = 0;
+    double chi2 = chi_square(
+        [&] {
+            Scatter s;
+            sample_scatter(m, Color(1.0f), Vec3(0, 0, -1), up_facing(), rng, &s);
+            return s.direction;
+        },
+        [](double mu0, double mu1) { return (mu1 - mu0) / 2.0; }, 200000, &dof);
+    EXPECT_LT(chi2, chi_square_critical(dof)) << "dof " << dof;
+}
+
+TEST(Material, ChiSquareCatchesAWrongPdf) {
+    // The check must be able to fail: uniform hemisphere directions are not cosine-distributed.
+    Rng rng(15, 16);
+    int dof = 0;
+    double chi2 = chi_square(
+        [&] {
+            Vec3 d = sample_uniform_sphere(Vec2(rng.next_float(), rng.next_float()));
+            return Vec3(d.x, d.y, std::fabs(d.z));
+        },
+        [](double mu0, double mu1) { return mu1 <= 0.0 ? 0.0 : mu1 * mu1 - std::max(mu0, 0.0) * std::max(mu0, 0.0); },
+        200000, &dof);
+    EXPECT_GT(chi2, chi_square_critical(dof));
 }
