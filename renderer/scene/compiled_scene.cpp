@@ -149,7 +149,8 @@ ShadingPoint CompiledScene::shading_point(const Ray& ray, const Hit& hit, uint32
                 const Sphere& s = blas.spheres[prim.index];
                 Ray r = to_object(inst, ray);
                 n_object = (r.at(hit.t) - s.center_at(ray.time)) / s.radius;
-                sp.uv = sphere_uv(n_object);
+                // Only image textures read uv; the inverse trigonometry is skipped for everything else.
+                if (textures[materials[prim.material].texture].type == TextureType::image) sp.uv = sphere_uv(n_object);
                 break;
             }
             case PrimType::quad:
