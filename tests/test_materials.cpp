@@ -156,35 +156,34 @@ double chi_square_critical(int dof) {
     return k * std::pow(1.0 - h + z * std::sqrt(h), 3.0);
 }
 
+/// A sampler of the directions a material scatters a ray arriving straight down onto up_facing().
+auto scattered_directions(Material m, Rng& rng) {
+    return [m, &rng] {
+        Scatter s;
+        sample_scatter(m, Color(1.0f), Vec3(0, 0, -1), up_facing(), rng, &s);
+        return s.direction;
+    };
+}
+
+/// cos(theta) / pi over the upper hemisphere: the mass between mu0 and mu1 is mu1^2 - mu0^2.
+double cosine_bin_mass(double mu0, double mu1) {
+    return mu1 <= 0.0 ? 0.0 : mu1 * mu1 - std::max(mu0, 0.0) * std::max(mu0, 0.0);
+}
+
 }  // namespace
 
 TEST(Material, LambertianPassesChiSquareAgainstCosinePdf) {
-    Material m{MaterialType::lambertian};
     Rng rng(11, 12);
     int dof = 0;
-    double chi2 = chi_square(
-        [&] {
-            Scatter s;
-            sample_scatter(m, Color(1.0f), Vec3(0, 0, -1), up_facing(), rng, &s);
-            return s.direction;
-        },
-        // cos(theta) / pi over the upper hemisphere: the mass between mu0 and mu1 is mu1^2 - mu0^2.
-        [](double mu0, double mu1) { return mu1 <= 0.0 ? 0.0 : mu1 * mu1 - std::max(mu0, 0.0) * std::max(mu0, 0.0); },
-        200000, &dof);
+    double chi2 = chi_square(scattered_directions(Material{MaterialType::lambertian}, rng), cosine_bin_mass, 200000, &dof);
     EXPECT_LT(chi2, chi_square_critical(dof)) << "dof " << dof;
 }
 
 TEST(Material, IsotropicPassesChiSquareAgainstUniformSpherePdf) {
-    Material m{MaterialType::isotropic};
     Rng rng(13, 14);
     int dof = 0;
-    double chi2 = chi_square(
-        [&] {
-            Scatter s;
-            sample_scatter(m, Color(1.0f), Vec3(0, 0, -1), up_facing(), rng, &s);
-            return s.direction;
-        },
-        [](double mu0, double mu1) { return (mu1 - mu0) / 2.0; }, 200000, &dof);
+    double chi2 = chi_square(scattered_directions(Material{MaterialType::isotropic}, rng),
+                             [](double mu0, double mu1) { return (mu1 - mu0) / 2.0; }, 200000, &dof);
     EXPECT_LT(chi2, chi_square_critical(dof)) << "dof " << dof;
 }
 
@@ -197,7 +196,6 @@ TEST(Material, ChiSquareCatchesAWrongPdf) {
             Vec3 d = sample_uniform_sphere(Vec2(rng.next_float(), rng.next_float()));
             return Vec3(d.x, d.y, std::fabs(d.z));
         },
-        [](double mu0, double mu1) { return mu1 <= 0.0 ? 0.0 : mu1 * mu1 - std::max(mu0, 0.0) * std::max(mu0, 0.0); },
-        200000, &dof);
+        cosine_bin_mass, 200000, &dof);
     EXPECT_GT(chi2, chi_square_critical(dof));
 }
