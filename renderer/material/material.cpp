@@ -2,6 +2,8 @@
 
 #include "math/sampling.h"
 
+#include <algorithm>
+
 namespace glint {
 
 bool sample_scatter(const Material& material, Color albedo, Vec3 direction, const ShadingPoint& sp, Rng& rng,
@@ -16,7 +18,7 @@ bool sample_scatter(const Material& material, Color albedo, Vec3 direction, cons
         }
         case MaterialType::metal: {
             Vec3 r = reflect(direction, sp.n);
-            float fuzz = std::fmin(material.fuzz, 1.0f);
+            float fuzz = std::min(material.fuzz, 1.0f);
             if (fuzz > 0.0f) r = normalize(r) + fuzz * sample_uniform_sphere(Vec2(rng.next_float(), rng.next_float()));
             if (dot(r, sp.n) <= 0.0f) return false;  // fuzzed below the surface: absorbed
             out->direction = normalize(r);
@@ -25,7 +27,7 @@ bool sample_scatter(const Material& material, Color albedo, Vec3 direction, cons
         }
         case MaterialType::dielectric: {
             float eta = sp.front_face ? 1.0f / material.eta : material.eta;
-            float cos_i = std::fmin(-dot(direction, sp.n), 1.0f);
+            float cos_i = std::min(-dot(direction, sp.n), 1.0f);
             Vec3 refracted;
             bool can_refract = refract(direction, sp.n, eta, &refracted);
             if (!can_refract || schlick_reflectance(cos_i, eta) > rng.next_float())

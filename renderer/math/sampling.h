@@ -3,12 +3,14 @@
 
 #include "math/math.h"
 
+#include <algorithm>
+
 namespace glint {
 
 /// Uniform direction on the unit sphere; pdf 1 / (4 pi) per steradian.
 inline Vec3 sample_uniform_sphere(Vec2 u) {
     float z = 1.0f - 2.0f * u.x;
-    float r = std::sqrt(std::fmax(0.0f, 1.0f - z * z));
+    float r = std::sqrt(std::max(0.0f, 1.0f - z * z));  // std::max: one instruction, fmax is a call
     float phi = 2.0f * pi * u.y;
     return Vec3(r * std::cos(phi), r * std::sin(phi), z);
 }
