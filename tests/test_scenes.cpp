@@ -159,3 +159,15 @@ TEST(BuiltinScenes, MissingTextureFileIsAWarningAndMagenta) {
 }
 
 TEST(BuiltinScenes, UnknownNameGivesNothing) { EXPECT_FALSE(make_builtin_scene("no-such-scene").has_value()); }
+
+TEST(BuiltinScenes, FeatureMaskSaysWhatEachSceneUses) {
+    SceneFeatures cover = compile_ok(*make_builtin_scene("cover")).features;
+    EXPECT_TRUE(cover.planes);
+    EXPECT_FALSE(cover.motion || cover.media || cover.emission || cover.transformed_instances);
+    EXPECT_TRUE(compile_ok(*make_builtin_scene("bouncing-spheres")).features.motion);
+    SceneFeatures smoke = compile_ok(*make_builtin_scene("cornell-smoke")).features;
+    EXPECT_TRUE(smoke.media && smoke.emission && smoke.transformed_instances);
+    EXPECT_FALSE(smoke.planes || smoke.image_textures || smoke.noise_textures);
+    EXPECT_TRUE(compile_ok(*make_builtin_scene("earth")).features.image_textures);
+    EXPECT_TRUE(compile_ok(*make_builtin_scene("perlin-spheres")).features.noise_textures);
+}
