@@ -102,9 +102,10 @@ int run_render(const RenderOptions& o) {
     std::fprintf(stderr, "glint: %s %dx%d, %d spp, depth %d, %d threads: %.3f s, %llu samples, %.0f samples/s",
                  o.out.c_str(), settings.width, settings.height, settings.samples_per_pixel, settings.max_depth, threads,
                  seconds, static_cast<unsigned long long>(samples), samples / std::max(seconds, 1e-9));
-    if (uint64_t dropped = state.film.dropped_samples())
-        std::fprintf(stderr, ", %llu non-finite samples dropped", static_cast<unsigned long long>(dropped));
-    std::fprintf(stderr, "\n");
+    std::fprintf(stderr, "; dropped (non-finite) %llu, negative %llu, self-hits %llu\n",
+                 static_cast<unsigned long long>(state.film.dropped_samples()),
+                 static_cast<unsigned long long>(state.film.negative_samples()),
+                 static_cast<unsigned long long>(state.self_hits));
     return exit_ok;
 }
 

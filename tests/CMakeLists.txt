@@ -11,6 +11,7 @@ set(glint_test_sources
   test_materials.cpp
   test_math.cpp
   test_render.cpp
+  test_robustness.cpp
   test_scene_json.cpp
   test_scenes.cpp
   test_textures.cpp

@@ -79,6 +79,7 @@ TEST(Cli, RenderWritesPngAndPfmWithHeightFromAspect) {
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_NE(r.err.find("32x18"), std::string::npos) << r.err;  // 32 / (16/9) = 18
     EXPECT_NE(r.err.find("samples/s"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("dropped (non-finite) 0, negative 0, self-hits 0"), std::string::npos) << r.err;
     std::ifstream f(png, std::ios::binary);
     char sig[4] = {};
     f.read(sig, 4);

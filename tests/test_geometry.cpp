@@ -94,7 +94,8 @@ TEST(Scene, BoxFacesPointOutwardAndPlaneIsUnbounded) {
     s.add(Plane{Vec3(0, -5, 0), Vec3(0, 1, 0)}, m);
     CompiledScene c = compile_ok(s);
     ASSERT_EQ(c.planes.size(), 1u);
-    EXPECT_EQ(c.blases.at(0).prims.size(), 6u);
+    ASSERT_EQ(c.blases.at(0).prims.size(), 1u);  // one watertight slab primitive, not six quads
+    EXPECT_EQ(c.blases.at(0).prims[0].type, PrimType::box);
     const Vec3 axes[] = {Vec3(1, 0, 0), Vec3(-1, 0, 0), Vec3(0, 1, 0), Vec3(0, -1, 0), Vec3(0, 0, 1), Vec3(0, 0, -1)};
     for (Vec3 a : axes) {
         Ray r = make_ray(5.0f * a, -a);

@@ -143,23 +143,23 @@ void RenderWorker::run() {
                 out->resize(static_cast<size_t>(film.width()) * film.height() * 3);
                 constexpr int rows_per_item = 16;
                 int items = (film.height() + rows_per_item - 1) / rows_per_item;
-                std::vector<Film::ErrorSum> errors(static_cast<size_t>(items));
+                std::vector<Film::RowSummary> errors(static_cast<size_t>(items));
                 pool->parallel_for(items, [&](int i) {
                     int y0 = i * rows_per_item, y1 = std::min(y0 + rows_per_item, film.height());
                     film.linear_rgb_rows(y0, y1, out->data());
-                    errors[static_cast<size_t>(i)] = film.relative_error_rows(y0, y1);
+                    errors[static_cast<size_t>(i)] = film.summarize_rows(y0, y1);
                 });
-                Film::ErrorSum total;
-                for (const Film::ErrorSum& e : errors) {
-                    total.sum += e.sum;
-                    total.pixels += e.pixels;
-                }
+                Film::RowSummary total;
+                for (const Film::RowSummary& e : errors) total.add(e);
                 frame.rgb = out;
                 frame.image_width = job.settings.width;
                 frame.image_height = job.settings.height;
                 frame.preview_block = 0;
                 frame.spp = state.samples;
-                frame.relative_error = total.pixels ? total.sum / static_cast<double>(total.pixels) : 0.0;
+                frame.relative_error = total.pixels ? total.error_sum / static_cast<double>(total.pixels) : 0.0;
+                frame.dropped_samples = total.dropped;
+                frame.negative_samples = total.negative;
+                frame.self_hits = state.self_hits;
             }
         }
         if (!completed) continue;  // a new job arrived: pick it up

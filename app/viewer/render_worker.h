@@ -45,6 +45,9 @@ struct DisplayFrame {
     double seconds = 0;  ///< since the job started
     double samples_per_second = 0, rays_per_second = 0;
     double relative_error = 0;  ///< Film::mean_relative_error of the accumulation
+    uint64_t dropped_samples = 0;  ///< non-finite samples left out of the accumulation
+    uint64_t negative_samples = 0;  ///< samples with a negative component
+    uint64_t self_hits = 0;  ///< rays that re-hit the surface they left (RenderState::self_hits)
     bool idle = false;  ///< the target is reached or the worker is paused
     std::shared_ptr<const std::vector<ObjectRef>> object_ids;  ///< per pixel, for selection highlights
 };

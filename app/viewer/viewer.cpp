@@ -558,6 +558,10 @@ private:
         ImGui::Text("samples/s: %.3g   rays/s: %.3g", m_frame.samples_per_second, m_frame.rays_per_second);
         ImGui::Text("since last change: %.1f s%s", m_frame.seconds, m_frame.idle ? (m_paused ? " (paused)" : " (done)") : "");
         ImGui::Text("noise (mean rel. std. error): %.4f", m_frame.spp >= 2 ? m_frame.relative_error : 0.0);
+        ImGui::Text("dropped (non-finite) %llu, negative %llu, self-hits %llu",
+                    static_cast<unsigned long long>(m_frame.dropped_samples),
+                    static_cast<unsigned long long>(m_frame.negative_samples),
+                    static_cast<unsigned long long>(m_frame.self_hits));
         ImGui::Text("last response: %.1f ms; UI loop %.0f fps, redraws %.0f/s", m_last_response_ms, m_loop_fps, m_redraw_fps);
         std::vector<float> err(m_error_history.begin(), m_error_history.end());
         std::vector<float> rate(m_rate_history.begin(), m_rate_history.end());

@@ -42,19 +42,21 @@ uint64_t Film::total_samples() const {
 }
 
 double Film::mean_relative_error() const {
-    ErrorSum e = relative_error_rows(0, m_height);
-    return e.pixels ? e.sum / static_cast<double>(e.pixels) : std::numeric_limits<double>::infinity();
+    RowSummary e = summarize_rows(0, m_height);
+    return e.pixels ? e.error_sum / static_cast<double>(e.pixels) : std::numeric_limits<double>::infinity();
 }
 
-Film::ErrorSum Film::relative_error_rows(int y0, int y1) const {
-    ErrorSum e;
+Film::RowSummary Film::summarize_rows(int y0, int y1) const {
+    RowSummary e;
     for (size_t i = static_cast<size_t>(y0) * m_width; i < static_cast<size_t>(y1) * m_width; ++i) {
         const PixelAccum& p = m_pixels[i];
+        e.dropped += p.dropped;
+        e.negative += p.negative;
         if (p.count < 2) continue;
         double n = p.count;
         double mean = luminance(p.sum[0], p.sum[1], p.sum[2]) / n;
         double variance = std::max(0.0, (p.luminance_sq_sum - n * mean * mean) / (n - 1.0));
-        e.sum += std::sqrt(variance / n) / std::max(mean, 1e-3);
+        e.error_sum += std::sqrt(variance / n) / std::max(mean, 1e-3);
         ++e.pixels;
     }
     return e;
@@ -63,6 +65,12 @@ Film::ErrorSum Film::relative_error_rows(int y0, int y1) const {
 uint64_t Film::dropped_samples() const {
     uint64_t n = 0;
     for (const PixelAccum& p : m_pixels) n += p.dropped;
+    return n;
+}
+
+uint64_t Film::negative_samples() const {
+    uint64_t n = 0;
+    for (const PixelAccum& p : m_pixels) n += p.negative;
     return n;
 }
 

@@ -14,6 +14,7 @@ struct PixelAccum {
     double luminance_sq_sum = 0.0;
     uint32_t count = 0;  ///< finite samples added
     uint32_t dropped = 0;  ///< NaN or infinite samples rejected
+    uint32_t negative = 0;  ///< finite samples with a negative component (added, but counted: radiance is >= 0)
 };
 
 class Film {
@@ -32,6 +33,7 @@ public:
             ++p.dropped;
             return;
         }
+        if (radiance.r < 0.0f || radiance.g < 0.0f || radiance.b < 0.0f) ++p.negative;
         p.sum[0] += radiance.r;
         p.sum[1] += radiance.g;
         p.sum[2] += radiance.b;
@@ -53,13 +55,22 @@ public:
     /// max(mean, 1e-3)): an estimate of the noise left. Pixels with fewer than two samples are skipped;
     /// infinity when none has two.
     double mean_relative_error() const;
-    /// The parts of mean_relative_error() for rows [y0, y1): the sum of the pixels' relative errors and their count.
-    struct ErrorSum {
-        double sum = 0.0;
+    /// The parts of mean_relative_error() for rows [y0, y1) (the sum of the pixels' relative errors and their
+    /// count), with the rows' dropped and negative sample counts, so that threads can share the work.
+    struct RowSummary {
+        double error_sum = 0.0;
         size_t pixels = 0;
+        uint64_t dropped = 0, negative = 0;
+        void add(const RowSummary& o) {
+            error_sum += o.error_sum;
+            pixels += o.pixels;
+            dropped += o.dropped;
+            negative += o.negative;
+        }
     };
-    ErrorSum relative_error_rows(int y0, int y1) const;
+    RowSummary summarize_rows(int y0, int y1) const;
     uint64_t dropped_samples() const;
+    uint64_t negative_samples() const;
 
 private:
     int m_width = 0;

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "geometry/ray.h"
+#include "math/float_error.h"
 
 namespace glint {
 
@@ -10,14 +11,42 @@ struct Plane {
     Vec3 normal{0.0f, 1.0f, 0.0f};
 };
 
-/// Distance in (t_min, t_max) where the ray meets the plane.
+/// Distance in (t_min, t_max) where the ray meets the plane. As for quads, a hit is only reported when the
+/// origin lies off the plane by more than the test's rounding error, so a ray never re-hits the plane it leaves.
 inline bool intersect_plane(const Plane& plane, const Ray& ray, float t_min, float t_max, float* t) {
     float denom = dot(plane.normal, ray.direction);
     if (denom == 0.0f) return false;
-    float th = dot(plane.point - ray.origin, plane.normal) / denom;
+    Vec3 to_point = plane.point - ray.origin;
+    float num = dot(to_point, plane.normal);
+    if (std::fabs(num) <= gamma_bound(4) * dot(abs(plane.normal), abs(to_point))) return false;
+    float th = num / denom;
     if (!(th > t_min && th < t_max)) return false;
     *t = th;
     return true;
+}
+
+/// The axis a plane's normal lies along (0, 1 or 2), or -1 when it is not axis-aligned.
+inline int plane_axis(const Plane& plane) {
+    const Vec3& n = plane.normal;
+    if (n.y == 0.0f && n.z == 0.0f) return 0;
+    if (n.x == 0.0f && n.z == 0.0f) return 1;
+    if (n.x == 0.0f && n.y == 0.0f) return 2;
+    return -1;
+}
+
+/// The hit point of `ray` at distance `t`, re-projected onto the plane, with `error` bounding per axis how far
+/// it may lie off the plane. On an axis-aligned plane the coordinate along the normal is set exactly (a point
+/// on the plane y = 0 has y == 0) and carries no error.
+inline Vec3 plane_surface_point(const Plane& plane, int axis, const Ray& ray, float t, Vec3* error) {
+    Vec3 p = ray.at(t);
+    if (axis >= 0) {
+        p[axis] = plane.point[axis];
+        *error = Vec3(0.0f);  // exactly on the plane; only the offset along the normal matters for spawning
+        return p;
+    }
+    p -= dot(p - plane.point, plane.normal) * plane.normal;
+    *error = gamma_bound(6) * (abs(p) + abs(p - plane.point));
+    return p;
 }
 
 }  // namespace glint

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "geometry/aabb.h"
+#include "math/float_error.h"
 
 namespace glint {
 
@@ -13,38 +14,62 @@ struct Quad {
 struct QuadPrim {
     Vec3 q, u, v;
     Vec3 normal;  ///< unit, along cross(u, v)
-    float plane_d;  ///< dot(normal, q)
     Vec3 w;  ///< cross(u, v) / |cross(u, v)|^2, maps plane offsets to (a, b)
 
     static QuadPrim make(const Quad& quad) {
         Vec3 n = cross(quad.u, quad.v);
-        Vec3 unit = safe_normalize(n);
-        return {quad.q, quad.u, quad.v, unit, dot(unit, quad.q), n / dot(n, n)};
+        return {quad.q, quad.u, quad.v, safe_normalize(n), n / dot(n, n)};
     }
 };
 
+/// How far past its edges, relative to the edge lengths, a quad's test accepts a hit. Quads that share an
+/// edge then overlap by this much, so that rounding cannot open a gap between them that a ray slips through.
+inline constexpr float quad_edge_margin = 0x1p-16f;
+
 inline Aabb quad_bounds(const Quad& quad) {
-    Aabb b = Aabb::of_point(quad.q);
-    b.expand(quad.q + quad.u);
-    b.expand(quad.q + quad.v);
-    b.expand(quad.q + quad.u + quad.v);
-    return b.padded(1e-4f);
+    Vec3 mu = quad_edge_margin * quad.u, mv = quad_edge_margin * quad.v;
+    Aabb b = Aabb::of_point(quad.q - mu - mv);
+    b.expand(quad.q + quad.u + mu - mv);
+    b.expand(quad.q + quad.v - mu + mv);
+    b.expand(quad.q + quad.u + quad.v + mu + mv);
+    return b.padded(0.0f);
 }
 
-/// Distance in (t_min, t_max) where the ray meets the quad, with its (a, b) coordinates in `uv`.
+/// Distance in (t_min, t_max) where the ray meets the quad, with its (a, b) coordinates in `uv`. A hit is
+/// only reported when the origin lies off the quad's plane by more than the rounding error of that test, so
+/// a ray can never re-hit the quad it leaves.
 inline bool intersect_quad(const QuadPrim& quad, const Ray& ray, float t_min, float t_max, float* t, Vec2* uv) {
     float denom = dot(quad.normal, ray.direction);
     // Parallel to the plane: |denom| < 1e-12 |direction|, squared to spare a square root per test.
     if (denom * denom < 1e-24f * dot(ray.direction, ray.direction)) return false;
-    float th = (quad.plane_d - dot(quad.normal, ray.origin)) / denom;
+    // The signed distance from the plane is taken from q - origin, exact for nearby points (Sterbenz), so
+    // its error scales with the distance to the quad rather than with the coordinates' size.
+    Vec3 to_q = quad.q - ray.origin;
+    float num = dot(quad.normal, to_q);
+    if (std::fabs(num) <= gamma_bound(4) * dot(abs(quad.normal), abs(to_q))) return false;
+    float th = num / denom;
     if (!(th > t_min && th < t_max)) return false;
     Vec3 offset = ray.at(th) - quad.q;
     float a = dot(quad.w, cross(offset, quad.v));
     float b = dot(quad.w, cross(quad.u, offset));
-    if (a < 0.0f || a > 1.0f || b < 0.0f || b > 1.0f) return false;
+    constexpr float lo = -quad_edge_margin, hi = 1.0f + quad_edge_margin;
+    if (a < lo || a > hi || b < lo || b > hi) return false;
     *t = th;
     *uv = Vec2(a, b);
     return true;
+}
+
+/// The point q + a u + b v of a hit with coordinates `ab` (clamped to the quad), on the quad's plane up to
+/// the rounding bounded per axis by `error`; exact on the axes along which u and v are both zero, so a quad
+/// in the plane y = c gives points with y exactly c.
+inline Vec3 quad_surface_point(const QuadPrim& quad, Vec2 ab, Vec3* error) {
+    float a = std::clamp(ab.x, 0.0f, 1.0f), b = std::clamp(ab.y, 0.0f, 1.0f);
+    Vec3 p = quad.q + a * quad.u + b * quad.v;
+    Vec3 e = gamma_bound(7) * (abs(quad.q) + abs(a * quad.u) + abs(b * quad.v));
+    for (int i = 0; i < 3; ++i)
+        if (quad.u[i] == 0.0f && quad.v[i] == 0.0f) e[i] = 0.0f;
+    *error = e;
+    return p;
 }
 
 }  // namespace glint

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "geometry/aabb.h"
+#include "math/float_error.h"
 
 namespace glint {
 
@@ -47,7 +48,9 @@ inline bool sphere_line_interval(const Sphere& s, const Ray& ray, float* t_near,
     return true;
 }
 
-/// Nearest distance in (t_min, t_max) where the ray meets the sphere's surface.
+/// Nearest distance in (t_min, t_max) where the ray meets the sphere's surface. A ray spawned with
+/// offset_ray_origin() from a point of this sphere starts on the side it leaves to, so the root it left from
+/// comes out negative and is never taken.
 inline bool intersect_sphere(const Sphere& s, const Ray& ray, float t_min, float t_max, float* t) {
     float t0, t1;
     if (!sphere_line_interval(s, ray, &t0, &t1)) return false;
@@ -60,6 +63,19 @@ inline bool intersect_sphere(const Sphere& s, const Ray& ray, float t_min, float
         return true;
     }
     return false;
+}
+
+/// The surface point where `ray` meets the sphere at distance `t`, re-projected onto the sphere (centre plus
+/// radius times the unit offset), with `error` bounding per axis how far it may lie from the true surface and
+/// `normal` the outward unit normal. All in the sphere's own space.
+inline Vec3 sphere_surface_point(const Sphere& s, const Ray& ray, float t, Vec3* error, Vec3* normal) {
+    Vec3 c = s.center_at(ray.time);
+    Vec3 n = safe_normalize(ray.at(t) - c);
+    *normal = n;
+    // c carries up to two roundings of |center| + |time * motion|; radius * n and the sum add a few ulps of
+    // the radius and of the result (pbrt-v4 bounds its origin-centred sphere by gamma(5) |p|).
+    *error = gamma_bound(7) * (abs(s.center) + abs(ray.time * s.motion) + Vec3(s.radius));
+    return c + s.radius * n;
 }
 
 /// Texture coordinates of a point on the unit sphere given by its outward unit normal: u from the angle about

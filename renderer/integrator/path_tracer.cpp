@@ -1,20 +1,27 @@
 #include "integrator/path_tracer.h"
 
+#include "geometry/spawn.h"
+
 #include <algorithm>
 
 namespace glint {
 
-Color trace_path(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng, uint64_t* segments) {
+Color trace_path(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng, PathStats* stats) {
     Color radiance(0.0f), throughput(1.0f);
     TextureResources resources = scene.texture_resources();
+    // The primitive the current ray left and whether any hit of it now would be a self-intersection.
+    uint32_t left_instance = no_hit_instance, left_prim = 0;
+    bool rehit_is_error = false;
+    uint64_t self_hits = 0;
     int depth = 0;
     for (; depth < max_depth; ++depth) {
         ray.key = rng.next_u32();
         Hit hit;
-        if (!scene.intersect(ray, ray_epsilon, infinity, &hit)) {
+        if (!scene.intersect(ray, 0.0f, infinity, &hit)) {
             radiance += throughput * scene.eval_background(ray.direction);
             break;
         }
+        if (rehit_is_error && hit.instance == left_instance && hit.prim == left_prim) ++self_hits;
         uint32_t material_index = 0;
         ShadingPoint sp = scene.shading_point(ray, hit, &material_index);
         const Material& material = scene.materials[material_index];
@@ -29,10 +36,20 @@ Color trace_path(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng, u
         if (!sample_scatter(material, value, ray.direction, sp, rng, &scatter)) break;
         throughput *= scatter.attenuation;
         if (throughput == Color(0.0f)) break;
-        ray.origin = sp.p;
+        SurfaceKind kind = scene.surface_kind(hit);
+        left_instance = kind == SurfaceKind::medium ? no_hit_instance : hit.instance;
+        left_prim = hit.prim;
+        // sp.n faces the incoming ray: the new ray leaves through the outer side when it goes the way of the
+        // outward normal.
+        bool outward = (dot(scatter.direction, sp.n) > 0.0f) == sp.front_face;
+        rehit_is_error = kind == SurfaceKind::planar || (kind == SurfaceKind::closed && outward);
+        ray.origin = offset_ray_origin(sp.p, sp.p_error, sp.n, scatter.direction);
         ray.direction = scatter.direction;
     }
-    if (segments) *segments += static_cast<uint64_t>(std::min(depth + 1, max_depth));
+    if (stats) {
+        stats->rays += static_cast<uint64_t>(std::min(depth + 1, max_depth));
+        stats->self_hits += self_hits;
+    }
     return radiance;
 }
 

@@ -5,13 +5,18 @@
 
 namespace glint {
 
-/// Closest hits nearer than this (in units of the ray's direction length) are ignored, so that a scattered
-/// ray does not re-hit the surface it leaves (the books' 0.001).
-inline constexpr float ray_epsilon = 1e-3f;
+/// Counters a path adds to, for statistics and the numerical-stability checks.
+struct PathStats {
+    uint64_t rays = 0;  ///< path segments traced
+    /// Rays that hit the primitive they had just left from its outer side (or left at all, for a planar one):
+    /// a self-intersection, which robust spawning should make impossible.
+    uint64_t self_hits = 0;
+};
 
 /// Radiance arriving along `ray` (unit direction) with at most `max_depth` path segments; the last segment's
 /// emission counts but nothing beyond it (the books' `depth <= 0` cut-off). `rng` supplies every decision.
-/// `segments`, when given, is increased by the number of rays traced.
-Color trace_path(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng, uint64_t* segments = nullptr);
+/// Each scattered ray leaves from offset_ray_origin() of the point it scatters at, with no t_min.
+/// `stats`, when given, is added to.
+Color trace_path(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng, PathStats* stats = nullptr);
 
 }  // namespace glint

@@ -24,7 +24,8 @@ struct Material {
 
 /// Where a ray met a surface or scattered in a medium, in world space.
 struct ShadingPoint {
-    Vec3 p{0.0f};
+    Vec3 p{0.0f};  ///< on the surface up to `p_error`
+    Vec3 p_error{0.0f};  ///< per axis, how far `p` may lie off the true surface (0 inside a medium)
     Vec3 n{0.0f, 0.0f, 1.0f};  ///< unit shading normal, on the side the ray came from
     bool front_face = true;  ///< whether the ray arrived on the side the geometric normal points to
     Vec2 uv{0.0f};

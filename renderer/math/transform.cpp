@@ -30,6 +30,24 @@ Transform Transform::scale(Vec3 f) {
     return t;
 }
 
+Vec3 Transform::point(Vec3 p, Vec3 p_error, Vec3* out_error) const {
+    // Each output coordinate is three products and three sums: gamma(3) of the magnitudes summed, and the
+    // incoming error grows by the matrix's magnitudes (plus its own rounding).
+    *out_error = (1.0f + gamma_bound(3)) * abs_linear_times(p_error) +
+                 gamma_bound(3) * (abs_linear_times(abs(p)) + abs(translation));
+    return point(p);
+}
+
+Vec3 Transform::rounding_error_seen_from(Vec3 p, const Transform& back) const {
+    return back.abs_linear_times(gamma_bound(4) * (abs_linear_times(abs(p)) + abs(translation)));
+}
+
+Vec3 Transform::abs_linear_times(Vec3 v) const {
+    Mat3 a;
+    for (int c = 0; c < 3; ++c) a[c] = abs(linear[c]);
+    return a * v;
+}
+
 Transform then(const Transform& first, const Transform& second) {
     Transform t;
     t.linear = second.linear * first.linear;

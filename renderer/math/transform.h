@@ -1,7 +1,7 @@
 #pragma once
 // Affine transforms named by their frames: `world_from_object.point(p)` takes an object-space point to world.
 
-#include "math/math.h"
+#include "math/float_error.h"
 
 namespace glint {
 
@@ -18,6 +18,16 @@ struct Transform {
     static Transform scale(Vec3 factors);
 
     Vec3 point(Vec3 p) const { return linear * p + translation; }
+    /// Transforms a point known to within `p_error` per axis; `out_error` bounds the result's error, the
+    /// input's carried through plus the rounding of this product (pbrt-v4's Transform::operator() bounds).
+    Vec3 point(Vec3 p, Vec3 p_error, Vec3* out_error) const;
+    /// For a transform applied to rays (object_from_world): the rounding error, per axis and expressed back in
+    /// the source space through `back` (world_from_object), of applying it to a point near `p`. A ray
+    /// spawned at p is offset by at least this much, so its transformed origin still lies on the side the ray
+    /// leaves to.
+    Vec3 rounding_error_seen_from(Vec3 p, const Transform& back) const;
+    /// |linear| v, with every entry of the matrix taken by magnitude: maps an error bound through the transform.
+    Vec3 abs_linear_times(Vec3 v) const;
     Vec3 vector(Vec3 v) const { return linear * v; }
     /// Transforms a surface normal (inverse transpose); not normalised.
     Vec3 normal(Vec3 n) const { return glm::transpose(inverse_linear) * n; }

@@ -11,12 +11,12 @@ constexpr int tile_size = 16;
 
 /// One radiance sample of pixel (x, y): every random decision comes from (seed, pixel, sample index).
 Color sample_pixel(const CompiledScene& scene, const Camera& camera, const RenderSettings& settings, int x, int y,
-                   uint64_t pixel, uint64_t sample, uint64_t* rays) {
+                   uint64_t pixel, uint64_t sample, PathStats* stats) {
     Rng rng = make_sample_rng(settings.seed, pixel, sample);
     Vec2 film_pos(static_cast<float>(x) + rng.next_float(), static_cast<float>(y) + rng.next_float());
     Vec2 lens(rng.next_float(), rng.next_float());
     float time = rng.next_float();
-    return trace_path(scene, generate_ray(camera, film_pos, lens, time), settings.max_depth, rng, rays);
+    return trace_path(scene, generate_ray(camera, film_pos, lens, time), settings.max_depth, rng, stats);
 }
 
 }  // namespace
@@ -28,6 +28,7 @@ RenderState make_render_state(const RenderSettings& settings) {
 void reset(RenderState& state) {
     state.film.clear();
     state.samples = 0;
+    state.self_hits = 0;
 }
 
 bool render_pass(ThreadPool& pool, const CompiledScene& scene, const Camera& camera, const RenderSettings& settings,
@@ -39,6 +40,7 @@ bool render_pass(ThreadPool& pool, const CompiledScene& scene, const Camera& cam
     const int first = state.samples;
     std::atomic<bool> cancelled{false};
     std::atomic<int> tiles_done{0};
+    std::atomic<uint64_t> self_hits{0};
     std::mutex progress_mutex;
 
     pool.parallel_for(tile_count, [&](int tile) {
@@ -49,14 +51,15 @@ bool render_pass(ThreadPool& pool, const CompiledScene& scene, const Camera& cam
         }
         int x0 = (tile % tiles_x) * tile_size, y0 = (tile / tiles_x) * tile_size;
         int x1 = std::min(x0 + tile_size, film.width()), y1 = std::min(y0 + tile_size, film.height());
-        uint64_t rays = 0;
+        PathStats stats;
         for (int y = y0; y < y1; ++y)
             for (int x = x0; x < x1; ++x) {
                 uint64_t pixel = static_cast<uint64_t>(y) * film.width() + x;
                 for (int s = first; s < first + count; ++s)
-                    film.add_sample(x, y, sample_pixel(scene, camera, settings, x, y, pixel, static_cast<uint64_t>(s), &rays));
+                    film.add_sample(x, y, sample_pixel(scene, camera, settings, x, y, pixel, static_cast<uint64_t>(s), &stats));
             }
-        if (control.rays) *control.rays += rays;
+        if (control.rays) *control.rays += stats.rays;
+        self_hits += stats.self_hits;
         int done = ++tiles_done;
         if (control.progress) {
             std::lock_guard lock(progress_mutex);
@@ -65,6 +68,7 @@ bool render_pass(ThreadPool& pool, const CompiledScene& scene, const Camera& cam
     });
     if (cancelled) return false;
     state.samples += count;
+    state.self_hits += self_hits.load();
     return true;
 }
 
@@ -79,19 +83,19 @@ bool render_preview(ThreadPool& pool, const CompiledScene& scene, const Camera& 
             cancelled = true;
             return;
         }
-        uint64_t rays = 0;
+        PathStats stats;
         for (int bx = 0; bx < blocks_x; ++bx) {
             int x0 = bx * block, y0 = by * block;
             int x1 = std::min(x0 + block, w), y1 = std::min(y0 + block, h);
             int cx = (x0 + x1 - 1) / 2, cy = (y0 + y1 - 1) / 2;
-            Color c = sample_pixel(scene, camera, settings, cx, cy, static_cast<uint64_t>(cy) * w + cx, 0, &rays);
+            Color c = sample_pixel(scene, camera, settings, cx, cy, static_cast<uint64_t>(cy) * w + cx, 0, &stats);
             if (!is_finite(c)) c = Color(0.0f);
             float* px = rgb.data() + (static_cast<size_t>(by) * blocks_x + bx) * 3;
             px[0] = c.r;
             px[1] = c.g;
             px[2] = c.b;
         }
-        if (control.rays) *control.rays += rays;
+        if (control.rays) *control.rays += stats.rays;
     });
     return !cancelled;
 }
@@ -111,7 +115,7 @@ std::vector<ObjectRef> render_object_ids(ThreadPool& pool, const CompiledScene& 
             ray.time = camera.shutter_open;
             Hit hit;
             ObjectRef ref{0, 0, no_object};
-            if (scene.intersect(ray, 1e-3f, infinity, &hit) && !scene.is_medium_hit(hit)) ref = scene.object_of(hit);
+            if (scene.intersect(ray, 0.0f, infinity, &hit) && !scene.is_medium_hit(hit)) ref = scene.object_of(hit);
             ids[static_cast<size_t>(y) * width + x] = ref;
         }
     });

@@ -25,6 +25,7 @@ struct RenderSettings {
 struct RenderState {
     Film film;
     int samples = 0;
+    uint64_t self_hits = 0;  ///< rays that re-hit the surface they left (PathStats::self_hits), over all passes
 };
 
 RenderState make_render_state(const RenderSettings& settings);

@@ -7,19 +7,6 @@
 namespace glint {
 namespace {
 
-/// Both distances where the ray's line crosses the box's slabs, t_near <= t_far.
-bool box_line_interval(const Aabb& box, const Ray& ray, float* t_near, float* t_far) {
-    Vec3 inv = 1.0f / ray.direction;
-    Vec3 t0 = (box.lower - ray.origin) * inv, t1 = (box.upper - ray.origin) * inv;
-    Vec3 tn = glm::min(t0, t1), tf = glm::max(t0, t1);
-    float enter = std::fmax(tn.x, std::fmax(tn.y, tn.z));
-    float exit = std::fmin(tf.x, std::fmin(tf.y, tf.z));
-    if (!(enter <= exit)) return false;
-    *t_near = enter;
-    *t_far = exit;
-    return true;
-}
-
 /// The books' constant medium: a free-flight distance -ln(1 - U) / density from where the ray enters the
 /// boundary (or from t_min when it starts inside), a hit when that falls before the exit. U is hashed from
 /// the ray's key and the primitive's identity, so the test is a pure function of its inputs and two media
@@ -38,11 +25,17 @@ bool intersect_medium(float t_enter, float t_exit, float density, uint32_t ident
 }
 
 bool intersect_prim(const Blas& blas, uint32_t prim_index, uint32_t instance, const Ray& ray, float world_length,
-                    float t_min, float t_max, float* t, Vec2* uv) {
+                    float t_min, float t_max, float* t, Vec2* uv, uint8_t* face) {
     const Primitive& prim = blas.prims[prim_index];
     switch (prim.type) {
         case PrimType::sphere: return intersect_sphere(blas.spheres[prim.index], ray, t_min, t_max, t);
         case PrimType::quad: return intersect_quad(blas.quads[prim.index], ray, t_min, t_max, t, uv);
+        case PrimType::box: {
+            int f = 0;
+            if (!intersect_box(blas.boxes[prim.index], ray, t_min, t_max, t, &f)) return false;
+            *face = static_cast<uint8_t>(f);
+            return true;
+        }
         case PrimType::medium_sphere: {
             float t0, t1;
             if (!sphere_line_interval(blas.spheres[prim.index], ray, &t0, &t1)) return false;
@@ -51,7 +44,8 @@ bool intersect_prim(const Blas& blas, uint32_t prim_index, uint32_t instance, co
         }
         case PrimType::medium_box: {
             float t0, t1;
-            if (!box_line_interval(blas.boxes[prim.index], ray, &t0, &t1)) return false;
+            int f0, f1;
+            if (!box_line_interval(blas.boxes[prim.index], ray, &t0, &t1, &f0, &f1)) return false;
             return intersect_medium(t0, t1, prim.density, instance * 0x9e3779b9u + prim_index, ray, world_length,
                                     t_min, t_max, t);
         }
@@ -73,7 +67,7 @@ bool intersect_planes(const std::vector<PlanePrim>& planes, const Ray& ray, floa
         float t;
         if (intersect_plane(planes[i].plane, ray, t_min, t_max, &t)) {
             t_max = t;
-            *hit = {t, plane_hit, i, Vec2(0.0f)};
+            *hit = {t, plane_hit, i, Vec2(0.0f), 0};
             any = true;
         }
     }
@@ -93,9 +87,10 @@ bool CompiledScene::intersect(const Ray& ray, float t_min, float t_max, Hit* hit
         return traverse_bvh(blas.bvh, r, t_min, tmax, [&](uint32_t prim_index, float& tmax2) {
             float t;
             Vec2 uv(0.0f);
-            if (!intersect_prim(blas, prim_index, inst_index, r, world_length, t_min, tmax2, &t, &uv)) return false;
+            uint8_t face = 0;
+            if (!intersect_prim(blas, prim_index, inst_index, r, world_length, t_min, tmax2, &t, &uv, &face)) return false;
             tmax2 = t;
-            *hit = {t, inst_index, prim_index, uv};
+            *hit = {t, inst_index, prim_index, uv, face};
             return true;
         });
     });
@@ -111,9 +106,10 @@ bool CompiledScene::intersect_brute_force(const Ray& ray, float t_min, float t_m
         for (uint32_t p = 0; p < blas.prims.size(); ++p) {
             float t;
             Vec2 uv(0.0f);
-            if (intersect_prim(blas, p, i, r, world_length, t_min, t_max, &t, &uv)) {
+            uint8_t face = 0;
+            if (intersect_prim(blas, p, i, r, world_length, t_min, t_max, &t, &uv, &face)) {
                 t_max = t;
-                *hit = {t, i, p, uv};
+                *hit = {t, i, p, uv, face};
                 any = true;
             }
         }
@@ -121,19 +117,25 @@ bool CompiledScene::intersect_brute_force(const Ray& ray, float t_min, float t_m
     return any;
 }
 
-bool CompiledScene::is_medium_hit(const Hit& hit) const {
-    if (hit.instance == plane_hit) return false;
-    PrimType type = blases[instances[hit.instance].blas].prims[hit.prim].type;
-    return type == PrimType::medium_sphere || type == PrimType::medium_box;
+SurfaceKind CompiledScene::surface_kind(const Hit& hit) const {
+    if (hit.instance == plane_hit) return SurfaceKind::planar;
+    switch (blases[instances[hit.instance].blas].prims[hit.prim].type) {
+        case PrimType::quad: return SurfaceKind::planar;
+        case PrimType::sphere:
+        case PrimType::box: return SurfaceKind::closed;
+        case PrimType::medium_sphere:
+        case PrimType::medium_box: return SurfaceKind::medium;
+    }
+    return SurfaceKind::closed;
 }
 
 ShadingPoint CompiledScene::shading_point(const Ray& ray, const Hit& hit, uint32_t* material) const {
     ShadingPoint sp;
-    sp.p = ray.at(hit.t);
     Vec3 n_world;
     if (hit.instance == plane_hit) {
         const PlanePrim& plane = planes[hit.prim];
         *material = plane.material;
+        sp.p = plane_surface_point(plane.plane, plane.axis, ray, hit.t, &sp.p_error);
         Vec3 offset = sp.p - plane.plane.point;
         Vec2 coords(dot(offset, plane.tangent), dot(offset, plane.bitangent));
         sp.uv = coords - glm::floor(coords);
@@ -143,28 +145,60 @@ ShadingPoint CompiledScene::shading_point(const Ray& ray, const Hit& hit, uint32
         const Blas& blas = blases[inst.blas];
         const Primitive& prim = blas.prims[hit.prim];
         *material = prim.material;
-        Vec3 n_object;
+        Vec3 n_object, p_object, e_object(0.0f);
         switch (prim.type) {
             case PrimType::sphere: {
                 const Sphere& s = blas.spheres[prim.index];
-                Ray r = to_object(inst, ray);
-                n_object = (r.at(hit.t) - s.center_at(ray.time)) / s.radius;
+                p_object = sphere_surface_point(s, to_object(inst, ray), hit.t, &e_object, &n_object);
                 // Only image textures read uv; the inverse trigonometry is skipped for everything else.
                 if (textures[materials[prim.material].texture].type == TextureType::image) sp.uv = sphere_uv(n_object);
                 break;
             }
-            case PrimType::quad:
-                n_object = blas.quads[prim.index].normal;
-                sp.uv = hit.uv;
+            case PrimType::quad: {
+                const QuadPrim& q = blas.quads[prim.index];
+                p_object = quad_surface_point(q, hit.uv, &e_object);
+                n_object = q.normal;
+                sp.uv = glm::clamp(hit.uv, Vec2(0.0f), Vec2(1.0f));
                 break;
+            }
+            case PrimType::box: {
+                const Aabb& box = blas.boxes[prim.index];
+                p_object = box_surface_point(box, to_object(inst, ray), hit.t, hit.face);
+                n_object = box_face_normal(hit.face);
+                sp.uv = box_face_uv(box, p_object, hit.face);
+                break;
+            }
             case PrimType::medium_sphere:
             case PrimType::medium_box:
-                // Inside a medium there is no surface: the phase function ignores the normal.
+                // Inside a medium there is no surface: the phase function ignores the normal, and a ray
+                // scattered here starts at the point itself (a zero error bound means no offset).
+                sp.p = ray.at(hit.t);
                 sp.n = Vec3(1.0f, 0.0f, 0.0f);
                 sp.front_face = true;
                 return sp;
         }
-        n_world = inst.identity ? n_object : safe_normalize(inst.world_from_object.normal(n_object));
+        if (inst.identity) {
+            sp.p = p_object;
+            sp.p_error = e_object;
+            n_world = n_object;
+        } else {
+            sp.p = inst.world_from_object.point(p_object, e_object, &sp.p_error);
+            // The next ray's origin goes back through object_from_world, which rounds again.
+            sp.p_error += inst.object_from_world.rounding_error_seen_from(sp.p, inst.world_from_object);
+            if (prim.type == PrimType::box) {
+                // Near an edge, that rounding could carry the next origin out through the neighbouring face,
+                // which the offset along this face's normal does not guard. Keep the point inside the face by
+                // the error's size in object space, a shift far below a pixel.
+                Vec3 margin = inst.object_from_world.abs_linear_times(sp.p_error);
+                const Aabb& box = blas.boxes[prim.index];
+                int axis = hit.face >> 1;
+                Vec3 lo = box.lower + margin, hi = box.upper - margin;
+                for (int i = 0; i < 3; ++i)
+                    if (i != axis && lo[i] < hi[i]) p_object[i] = std::clamp(p_object[i], lo[i], hi[i]);
+                sp.p = inst.world_from_object.point(p_object);
+            }
+            n_world = safe_normalize(inst.world_from_object.normal(n_object));
+        }
     }
     sp.front_face = dot(ray.direction, n_world) < 0.0f;
     sp.n = sp.front_face ? n_world : -n_world;
@@ -206,6 +240,7 @@ Aabb primitive_bounds(const Blas& blas, const Primitive& prim, float time0, floa
             const QuadPrim& q = blas.quads[prim.index];
             return quad_bounds(Quad{q.q, q.u, q.v});
         }
+        case PrimType::box:
         case PrimType::medium_box: return blas.boxes[prim.index].padded(0.0f);
     }
     return {};
@@ -392,6 +427,7 @@ private:
                 PlanePrim p;
                 p.plane.point = world_from_group.point(plane->point);
                 p.plane.normal = safe_normalize(world_from_group.normal(plane->normal));
+                p.axis = plane_axis(p.plane);
                 Frame frame = Frame::from_normal(p.plane.normal);
                 p.tangent = frame.s;
                 p.bitangent = frame.t;
@@ -452,15 +488,9 @@ private:
                 add_prim(blas, PrimType::quad, static_cast<uint32_t>(blas.quads.size()), object);
                 blas.quads.push_back(QuadPrim::make(*q));
             } else if (const auto* b = std::get_if<BoxShape>(&object.shape)) {
-                if (medium) {
-                    add_prim(blas, PrimType::medium_box, static_cast<uint32_t>(blas.boxes.size()), object);
-                    blas.boxes.push_back(Aabb{b->min, b->max});
-                } else {
-                    for (const Quad& face : box_faces(*b)) {
-                        add_prim(blas, PrimType::quad, static_cast<uint32_t>(blas.quads.size()), object);
-                        blas.quads.push_back(QuadPrim::make(face));
-                    }
-                }
+                add_prim(blas, medium ? PrimType::medium_box : PrimType::box, static_cast<uint32_t>(blas.boxes.size()),
+                         object);
+                blas.boxes.push_back(Aabb{b->min, b->max});
             }
             blas.prim_object.resize(blas.prims.size(), object_index);
         }
@@ -469,16 +499,6 @@ private:
         for (const Primitive& prim : blas.prims) bounds.push_back(primitive_bounds(blas, prim, m_time0, m_time1));
         blas.bvh = build_bvh(bounds);
         return blas;
-    }
-
-    static std::array<Quad, 6> box_faces(const BoxShape& b) {
-        Vec3 dx(b.max.x - b.min.x, 0, 0), dy(0, b.max.y - b.min.y, 0), dz(0, 0, b.max.z - b.min.z);
-        return {Quad{Vec3(b.min.x, b.min.y, b.max.z), dx, dy},   // front (+z)
-                Quad{Vec3(b.max.x, b.min.y, b.max.z), -dz, dy},  // right (+x)
-                Quad{Vec3(b.max.x, b.min.y, b.min.z), -dx, dy},  // back (-z)
-                Quad{Vec3(b.min.x, b.min.y, b.min.z), dz, dy},   // left (-x)
-                Quad{Vec3(b.min.x, b.max.y, b.max.z), dx, -dz},  // top (+y)
-                Quad{Vec3(b.min.x, b.min.y, b.min.z), dx, dz}};  // bottom (-y)
     }
 
     const Scene& m_scene;

@@ -5,6 +5,7 @@
 // change in place without touching geometry.
 
 #include "accel/bvh.h"
+#include "geometry/box.h"
 #include "geometry/plane.h"
 #include "geometry/quad.h"
 #include "geometry/sphere.h"
@@ -19,12 +20,12 @@
 
 namespace glint {
 
-enum class PrimType : uint8_t { sphere, quad, medium_sphere, medium_box };
+enum class PrimType : uint8_t { sphere, quad, box, medium_sphere, medium_box };
 
 struct Primitive {
     PrimType type = PrimType::sphere;
     uint32_t material = 0;
-    uint32_t index = 0;  ///< into the BLAS's spheres, quads or boxes, by type
+    uint32_t index = 0;  ///< into the BLAS's spheres, quads or boxes, by type (a box is one primitive)
     float density = 0.0f;  ///< media: extinction per world unit of length
 };
 
@@ -32,7 +33,7 @@ struct Primitive {
 struct Blas {
     uint32_t group = 0;  ///< the description group it was built from
     std::vector<Primitive> prims;
-    std::vector<uint32_t> prim_object;  ///< per primitive: index of its object in the group (a box gives six)
+    std::vector<uint32_t> prim_object;  ///< per primitive: index of its object in the group
     std::vector<Sphere> spheres;
     std::vector<QuadPrim> quads;
     std::vector<Aabb> boxes;
@@ -48,6 +49,7 @@ struct InstancePrim {
 
 struct PlanePrim {
     Plane plane;  ///< world space, unit normal
+    int axis = -1;  ///< the axis the normal lies along, or -1 (plane_axis)
     Vec3 tangent, bitangent;  ///< unit, spanning the plane; texture uv are coordinates along them
     uint32_t material = 0;
     uint32_t group = 0, object = 0;  ///< where it comes from in the description
@@ -70,9 +72,15 @@ struct Hit {
     float t = infinity;
     uint32_t instance = 0;  ///< index into instances, or plane_hit for an unbounded plane
     uint32_t prim = 0;  ///< index into that instance's BLAS prims, or into planes
-    Vec2 uv{0.0f};
+    Vec2 uv{0.0f};  ///< quads: the (a, b) coordinates of the hit
+    uint8_t face = 0;  ///< boxes: the face hit (2 axis + 1 for the upper side)
 };
 inline constexpr uint32_t plane_hit = ~0u;
+/// An instance index no hit has: "no primitive".
+inline constexpr uint32_t no_hit_instance = ~0u - 1;
+
+/// What a ray meets at a hit: a planar surface (quad, plane), a closed convex one (sphere, box) or a medium.
+enum class SurfaceKind : uint8_t { planar, closed, medium };
 
 /// Which object of the description a hit belongs to, and in which placement of its group.
 struct ObjectRef {
@@ -96,14 +104,17 @@ public:
     SceneFeatures features;
     std::vector<std::string> warnings;  ///< problems that did not stop the compile (a missing texture file)
 
-    /// Closest intersection of the ray in (t_min, t_max), or false.
+    /// Closest intersection of the ray in (t_min, t_max), or false. Spawned rays use t_min = 0: their origins
+    /// are offset past the error bound of the point they leave (offset_ray_origin), so no epsilon is needed.
     bool intersect(const Ray& ray, float t_min, float t_max, Hit* hit) const;
     /// Closest intersection found by testing every primitive, without any BVH: the reference for tests.
     bool intersect_brute_force(const Ray& ray, float t_min, float t_max, Hit* hit) const;
-    /// Surface data at a hit of `ray`, in world space, and the material there.
+    /// Surface data at a hit of `ray`, in world space, and the material there: the point re-projected onto
+    /// the surface with its error bound, the normal, the face and the texture coordinates.
     ShadingPoint shading_point(const Ray& ray, const Hit& hit, uint32_t* material) const;
     /// Whether the hit is inside a medium rather than on a surface.
-    bool is_medium_hit(const Hit& hit) const;
+    bool is_medium_hit(const Hit& hit) const { return surface_kind(hit) == SurfaceKind::medium; }
+    SurfaceKind surface_kind(const Hit& hit) const;
     /// Radiance of a ray that escapes the scene along `direction`.
     Color eval_background(Vec3 direction) const;
     TextureResources texture_resources() const { return {images, perlin_tables}; }

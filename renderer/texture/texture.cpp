@@ -4,10 +4,21 @@
 
 namespace glint {
 
+int64_t checker_cell(float x, float size) {
+    // floor(x / size) rounded in float can land on the wrong side of a cell wall (x = 3 size may divide to
+    // 2.9999998). In double, k size is exact for any float size and |k| < 2^29, so the quotient's floor is
+    // corrected against the exact product: the result is the cell of x itself.
+    double k = std::floor(static_cast<double>(x) / size);
+    if (!(std::fabs(k) < 0x1p29)) return std::isfinite(k) ? static_cast<int64_t>(std::clamp(k, -0x1p40, 0x1p40)) : 0;
+    if (k * size > x)
+        k -= 1.0;
+    else if ((k + 1.0) * size <= x)
+        k += 1.0;
+    return static_cast<int64_t>(k);
+}
+
 Color eval_checker(const Texture& texture, Vec3 p) {
-    // Clamped so that a far-away or non-finite point cannot overflow the integer conversion.
-    Vec3 cell = glm::clamp(glm::floor(p / texture.scale), Vec3(-1e9f), Vec3(1e9f));
-    long sum = static_cast<long>(cell.x) + static_cast<long>(cell.y) + static_cast<long>(cell.z);
+    int64_t sum = checker_cell(p.x, texture.scale) + checker_cell(p.y, texture.scale) + checker_cell(p.z, texture.scale);
     return (sum & 1) == 0 ? texture.even : texture.odd;
 }
 

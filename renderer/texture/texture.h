@@ -25,7 +25,10 @@ struct TextureResources {
     std::span<const PerlinTable> perlin_tables;
 };
 
-/// 3-D checker: even when floor(p.x/scale) + floor(p.y/scale) + floor(p.z/scale) is even.
+/// The index of the checker cell of size `size` holding coordinate x: the exact floor(x / size), x in
+/// [k size, (k + 1) size); 0 for a non-finite x.
+int64_t checker_cell(float x, float size);
+/// 3-D checker: even when floor(p.x/scale) + floor(p.y/scale) + floor(p.z/scale) is even (exactly).
 Color eval_checker(const Texture& texture, Vec3 p);
 /// Nearest texel at uv (u right, v up, both clamped to [0, 1]).
 Color eval_image(const Image& image, Vec2 uv);

@@ -1,0 +1,41 @@
+#pragma once
+// Floating-point error bounds for single precision, after Higham ("Accuracy and Stability of Numerical
+// Algorithms", 2002, section 3.1) as pbrt-v4 uses them (Pharr, Jakob, Humphreys, "Physically Based Rendering",
+// 4th ed., section 6.8): a result computed with n roundings lies within gamma(n) |exact| of the exact value.
+
+#include "math/math.h"
+
+#include <bit>
+#include <cstdint>
+
+namespace glint {
+
+/// Unit roundoff of float: half an ulp of 1.
+inline constexpr float float_unit_roundoff = 0x1p-24f;
+
+/// The bound n u / (1 - n u) on the relative error of n successive roundings.
+inline constexpr float gamma_bound(int n) {
+    return (static_cast<float>(n) * float_unit_roundoff) / (1.0f - static_cast<float>(n) * float_unit_roundoff);
+}
+
+/// The next float above v (v itself for +infinity); -0 and +0 both step to the smallest positive float.
+inline float next_float_up(float v) {
+    if (std::isinf(v) && v > 0.0f) return v;
+    if (v == -0.0f) v = 0.0f;
+    uint32_t bits = std::bit_cast<uint32_t>(v);
+    bits = v >= 0.0f ? bits + 1 : bits - 1;
+    return std::bit_cast<float>(bits);
+}
+
+/// The next float below v (v itself for -infinity); +0 and -0 both step to the smallest negative float.
+inline float next_float_down(float v) {
+    if (std::isinf(v) && v < 0.0f) return v;
+    if (v == 0.0f) v = -0.0f;
+    uint32_t bits = std::bit_cast<uint32_t>(v);
+    bits = v > 0.0f ? bits - 1 : bits + 1;
+    return std::bit_cast<float>(bits);
+}
+
+inline Vec3 abs(Vec3 v) { return glm::abs(v); }
+
+}  // namespace glint
