@@ -80,7 +80,7 @@ int run_render(const RenderOptions& o) {
     for (const std::string& w : compiled->warnings) std::fprintf(stderr, "glint: warning: %s\n", w.c_str());
     if (Status s = check_writable(o.out); !s) return usage_error(s.error());
 
-    Camera camera = make_camera(scene->camera, settings.width, settings.height);
+    Camera camera = make_camera(scene->camera, settings.width, settings.height, compiled->render_origin);
     RenderState state = make_render_state(settings);
     ThreadPool pool(threads);
     ProgressBar bar;

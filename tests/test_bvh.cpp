@@ -22,13 +22,13 @@ Scene random_scene(uint64_t seed) {
             float kind = rng.next_float();
             Vec3 c = random_vec(rng, -20, 20);
             if (kind < 0.4f) {
-                SphereShape sp{c, 0.1f + 2.0f * rng.next_float(), std::nullopt};
-                if (rng.next_float() < 0.3f) sp.center1 = c + random_vec(rng, -2, 2);
+                SphereShape sp{DVec3(c), 0.1f + 2.0f * rng.next_float(), std::nullopt};
+                if (rng.next_float() < 0.3f) sp.center1 = DVec3(c + random_vec(rng, -2, 2));
                 g.objects.push_back({sp, m});
             } else if (kind < 0.75f) {
-                g.objects.push_back({Quad{c, random_vec(rng, -3, 3), random_vec(rng, -3, 3)}, m});
+                g.objects.push_back({QuadShape{DVec3(c), random_vec(rng, -3, 3), random_vec(rng, -3, 3)}, m});
             } else if (kind < 0.95f) {
-                g.objects.push_back({BoxShape{c, c + random_vec(rng, 0.1f, 3)}, m});
+                g.objects.push_back({BoxShape{DVec3(c), DVec3(c + random_vec(rng, 0.1f, 3))}, m});
             } else {
                 g.objects.push_back({SphereShape{c, 1.0f + rng.next_float(), std::nullopt}, fog, 0.3f});
             }
@@ -41,7 +41,7 @@ Scene random_scene(uint64_t seed) {
         uint32_t g = s.add_group(name);
         fill(s.groups[g], 60);
         s.groups[0].instances.push_back({g,
-                                         {{TransformStep::Kind::scale, Vec3(0.5f + rng.next_float()), 0},
+                                         {{TransformStep::Kind::scale, DVec3(0.5f + rng.next_float()), 0},
                                           {TransformStep::Kind::rotate, random_vec(rng, -1, 1), 360.0f * rng.next_float()},
                                           {TransformStep::Kind::translate, random_vec(rng, -10, 10), 0}}});
     }

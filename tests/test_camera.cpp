@@ -11,9 +11,9 @@ TEST(Camera, CentralRayHitsLookAt) {
     d.vfov = 20.0f;
     Camera cam = make_camera(d, 400, 225);
     Ray r = generate_ray(cam, Vec2(200.0f, 112.5f), Vec2(0.5f), 0.0f);
-    Vec3 to_target = normalize(d.look_at - d.look_from);
+    Vec3 to_target = normalize(to_float(d.look_at - d.look_from));
     EXPECT_NEAR(length(r.direction - to_target), 0.0f, 1e-5f);
-    EXPECT_NEAR(length(r.origin - d.look_from), 0.0f, 1e-5f);
+    EXPECT_NEAR(length(r.origin - to_float(d.look_from)), 0.0f, 1e-5f);
 }
 
 TEST(Camera, FieldOfViewAndOrientation) {

@@ -90,8 +90,8 @@ TEST(Plane, HitFromBothSides) {
 TEST(Scene, BoxFacesPointOutwardAndPlaneIsUnbounded) {
     Scene s;
     uint32_t m = add_lambertian(s, Color(0.5f));
-    s.add(BoxShape{Vec3(-1), Vec3(1)}, m);
-    s.add(Plane{Vec3(0, -5, 0), Vec3(0, 1, 0)}, m);
+    s.add(BoxShape{DVec3(-1), DVec3(1)}, m);
+    s.add(PlaneShape{DVec3(0, -5, 0), Vec3(0, 1, 0)}, m);
     CompiledScene c = compile_ok(s);
     ASSERT_EQ(c.planes.size(), 1u);
     ASSERT_EQ(c.blases.at(0).prims.size(), 1u);  // one watertight slab primitive, not six quads
@@ -125,9 +125,9 @@ TEST(Scene, RaysThroughRotatedAndTranslatedInstance) {
     Scene s;
     uint32_t m = add_lambertian(s, Color(0.5f));
     uint32_t g = s.add_group("box");
-    s.groups[g].objects.push_back({BoxShape{Vec3(-1), Vec3(1)}, m});
+    s.groups[g].objects.push_back({BoxShape{DVec3(-1), DVec3(1)}, m});
     s.groups[0].instances.push_back(
-        {g, {{TransformStep::Kind::rotate, Vec3(0, 1, 0), 45.0f}, {TransformStep::Kind::translate, Vec3(10, 0, 0), 0.0f}}});
+        {g, {{TransformStep::Kind::rotate, DVec3(0, 1, 0), 45.0f}, {TransformStep::Kind::translate, DVec3(10, 0, 0), 0.0f}}});
     CompiledScene c = compile_ok(s);
     // Rotated 45 degrees about y, the box's corner faces +x: it lies at x = 10 + sqrt(2).
     Ray r = make_ray(Vec3(20, 0, 0), Vec3(-1, 0, 0));
@@ -150,8 +150,8 @@ TEST(Scene, ScaledInstanceOfSphere) {
     Scene s;
     uint32_t m = add_lambertian(s, Color(0.5f));
     uint32_t g = s.add_group("ball");
-    s.groups[g].objects.push_back({SphereShape{Vec3(0), 1.0f, std::nullopt}, m});
-    s.groups[0].instances.push_back({g, {{TransformStep::Kind::scale, Vec3(3, 1, 1), 0.0f}}});
+    s.groups[g].objects.push_back({SphereShape{DVec3(0), 1.0f, std::nullopt}, m});
+    s.groups[0].instances.push_back({g, {{TransformStep::Kind::scale, DVec3(3, 1, 1), 0.0f}}});
     CompiledScene c = compile_ok(s);
     Hit h;
     Ray r = make_ray(Vec3(10, 0, 0), Vec3(-1, 0, 0));
@@ -164,8 +164,8 @@ TEST(Scene, ScaledInstanceOfSphere) {
 TEST(Scene, ConstantMediumScattersInsideItsBoundaryOnly) {
     Scene s;
     uint32_t fog = add_isotropic(s, Color(1.0f));
-    s.add(SphereShape{Vec3(0), 1.0f, std::nullopt}, fog, 1.0f);
-    s.add(BoxShape{Vec3(4, -1, -1), Vec3(6, 1, 1)}, fog, 1.0f);
+    s.add(SphereShape{DVec3(0), 1.0f, std::nullopt}, fog, 1.0f);
+    s.add(BoxShape{DVec3(4, -1, -1), DVec3(6, 1, 1)}, fog, 1.0f);
     CompiledScene c = compile_ok(s);
     int hits_sphere = 0, hits_box = 0;
     double mean_depth = 0.0;
@@ -209,19 +209,19 @@ TEST(Scene, InvalidDescriptionsAreRejectedWithAReason) {
     Scene base;
     uint32_t m = add_lambertian(base, Color(0.5f));
     Scene s = base;
-    s.add(SphereShape{Vec3(0), -1.0f, std::nullopt}, m);
+    s.add(SphereShape{DVec3(0), -1.0f, std::nullopt}, m);
     EXPECT_NE(error_of(s).find("radius"), std::string::npos);
     s = base;
-    s.add(SphereShape{Vec3(NAN), 1.0f, std::nullopt}, m);
+    s.add(SphereShape{DVec3(NAN), 1.0f, std::nullopt}, m);
     EXPECT_NE(error_of(s).find("finite"), std::string::npos);
     s = base;
-    s.add(Quad{Vec3(0), Vec3(1, 0, 0), Vec3(2, 0, 0)}, m);
+    s.add(QuadShape{DVec3(0), Vec3(1, 0, 0), Vec3(2, 0, 0)}, m);
     EXPECT_NE(error_of(s).find("degenerate"), std::string::npos);
     s = base;
-    s.add(Quad{Vec3(0), Vec3(1, 0, 0), Vec3(0, 1, 0)}, m, 0.5f);
+    s.add(QuadShape{DVec3(0), Vec3(1, 0, 0), Vec3(0, 1, 0)}, m, 0.5f);
     EXPECT_NE(error_of(s).find("convex"), std::string::npos);
     s = base;
-    s.add(SphereShape{Vec3(0), 1.0f, std::nullopt}, 7);
+    s.add(SphereShape{DVec3(0), 1.0f, std::nullopt}, 7);
     EXPECT_NE(error_of(s).find("material index"), std::string::npos);
     s = base;
     s.groups[0].instances.push_back({0, {}});

@@ -64,16 +64,18 @@ TEST(Math, FrameIsOrthonormal) {
 }
 
 TEST(Math, TransformInverseAndComposition) {
-    Transform a = then(Transform::rotate(Vec3(0, 1, 0), 15.0f), Transform::translate(Vec3(265, 0, 295)));
-    Vec3 p(10, 20, 30);
-    Vec3 q = a.point(p);
-    EXPECT_NEAR(length(a.inverse().point(q) - p), 0.0f, 1e-3f);
+    DTransform a = then(DTransform::rotate(DVec3(0, 1, 0), 15.0), DTransform::translate(DVec3(265, 0, 295)));
+    DVec3 p(10, 20, 30);
+    DVec3 q = a.point(p);
+    EXPECT_NEAR(length(a.inverse().point(q) - p), 0.0, 1e-12);
+    // The float form agrees to float precision.
+    EXPECT_NEAR(length(a.to_float().point(Vec3(p)) - to_float(q)), 0.0f, 1e-4f);
     // Rotation about +y by 90 degrees takes +x to -z (right-handed).
-    Vec3 r = Transform::rotate(Vec3(0, 1, 0), 90.0f).vector(Vec3(1, 0, 0));
-    EXPECT_NEAR(r.x, 0.0f, 1e-6f);
-    EXPECT_NEAR(r.z, -1.0f, 1e-6f);
+    DVec3 r = DTransform::rotate(DVec3(0, 1, 0), 90.0).vector(DVec3(1, 0, 0));
+    EXPECT_NEAR(r.x, 0.0, 1e-15);
+    EXPECT_NEAR(r.z, -1.0, 1e-15);
     // Rotate first, then translate.
-    EXPECT_NEAR(q.x, 265 + std::cos(radians(15)) * 10 + std::sin(radians(15)) * 30, 1e-3f);
+    EXPECT_NEAR(q.x, 265 + std::cos(15 * pi / 180.0) * 10 + std::sin(15 * pi / 180.0) * 30, 1e-4);
 }
 
 TEST(Math, GlibcStreamMatchesKnownValues) {

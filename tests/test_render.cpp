@@ -16,7 +16,7 @@ TEST(Render, FurnaceConvexLambertianSphereReflectsItsAlbedo) {
     s.camera.look_from = Vec3(0, 0, 5);
     s.camera.look_at = Vec3(0);
     s.camera.vfov = 30.0f;
-    s.add(SphereShape{Vec3(0), 1.0f, std::nullopt}, add_lambertian(s, Color(0.25f, 0.5f, 0.75f)));
+    s.add(SphereShape{DVec3(0), 1.0f, std::nullopt}, add_lambertian(s, Color(0.25f, 0.5f, 0.75f)));
     RenderState r = render_scene(s, 32, 32, 8, 2);
     const Film& f = r.film;
     EXPECT_NEAR(f.mean(16, 16).r, 0.25f, 1e-6f);
@@ -42,7 +42,7 @@ TEST(Render, WhiteFurnaceInsideClosedDiffuseBoxIsEmissionOverAbsorption) {
     s.camera.vfov = 60.0f;
     Material glow{MaterialType::diffuse_light, s.add_solid(Color(1.0f))};
     uint32_t light = s.add_material(glow);
-    s.add(BoxShape{Vec3(-2), Vec3(2)}, light);
+    s.add(BoxShape{DVec3(-2), DVec3(2)}, light);
     RenderState r = render_scene(s, 8, 8, 4, 1);
     EXPECT_NEAR(r.film.mean(3, 3).r, 1.0f, 1e-6f);  // lights do not scatter: one segment
 }

@@ -49,25 +49,25 @@ Scene random_primitive_scene(Kind kind, Rng& rng, Vec3* center, float* size) {
     float r = log_uniform(rng, smallest, 6.0f);
     *size = r;
     *center = c;
-    Object object{SphereShape{c, r, std::nullopt}, m};
+    Object object{SphereShape{DVec3(c), r, std::nullopt}, m};
     bool instanced = kind == Kind::sphere_instance || kind == Kind::box_instance || kind == Kind::quad_instance;
     Vec3 local = instanced ? Vec3(0.0f) : c;
     switch (kind) {
         case Kind::sphere:
-        case Kind::sphere_instance: object.shape = SphereShape{local, r, std::nullopt}; break;
+        case Kind::sphere_instance: object.shape = SphereShape{DVec3(local), r, std::nullopt}; break;
         case Kind::quad:
         case Kind::quad_instance: {
             Vec3 u = r * random_direction(rng), v = r * (0.2f + rng.next_float()) * random_direction(rng);
-            object.shape = Quad{local - 0.5f * (u + v), u, v};
+            object.shape = QuadShape{DVec3(local - 0.5f * (u + v)), u, v};
             break;
         }
         case Kind::box:
         case Kind::box_instance: {
             Vec3 half(r * (0.1f + rng.next_float()), r * (0.1f + rng.next_float()), r * (0.1f + rng.next_float()));
-            object.shape = BoxShape{local - half, local + half};
+            object.shape = BoxShape{DVec3(local - half), DVec3(local + half)};
             break;
         }
-        case Kind::plane: object.shape = Plane{c, random_direction(rng)}; break;
+        case Kind::plane: object.shape = PlaneShape{DVec3(c), random_direction(rng)}; break;
     }
     if (!instanced) {
         s.groups[0].objects.push_back(object);
@@ -77,9 +77,9 @@ Scene random_primitive_scene(Kind kind, Rng& rng, Vec3* center, float* size) {
     s.groups[g].objects.push_back(object);
     Vec3 scale(0.2f + 2.0f * rng.next_float(), 0.2f + 2.0f * rng.next_float(), 0.2f + 2.0f * rng.next_float());
     s.groups[0].instances.push_back({g,
-                                     {{TransformStep::Kind::scale, scale, 0.0f},
-                                      {TransformStep::Kind::rotate, random_direction(rng), 360.0f * rng.next_float()},
-                                      {TransformStep::Kind::translate, c, 0.0f}}});
+                                     {{TransformStep::Kind::scale, DVec3(scale), 0.0},
+                                      {TransformStep::Kind::rotate, DVec3(random_direction(rng)), 360.0 * rng.next_float()},
+                                      {TransformStep::Kind::translate, DVec3(c), 0.0}}});
     *size = r * std::fmin(scale.x, std::fmin(scale.y, scale.z));
     return s;
 }
@@ -93,14 +93,20 @@ Scene random_primitive_scene(Kind kind, Rng& rng, Vec3* center, float* size) {
 TEST(Robustness, SpawnedRaysNeverReHitTheSurfaceTheyLeave) {
     const Kind kinds[] = {Kind::sphere, Kind::quad, Kind::box, Kind::plane, Kind::sphere_instance, Kind::box_instance,
                           Kind::quad_instance};
+    // Without recentring, the primitives keep their far-away coordinates in float: the hardest case for the
+    // error bounds. With it (the default), they are moved near the render origin first.
+    for (bool recentre : {false, true})
     for (Kind kind : kinds) {
-        Rng rng(2024, static_cast<uint64_t>(kind));
+        Rng rng(2024 + recentre, static_cast<uint64_t>(kind));
         int spawned = 0, self_hits = 0, naive_self_hits = 0, scenes = 0;
         while (spawned < 100000) {
-            Vec3 center;
+            Vec3 world_center;
             float size;
-            Scene s = random_primitive_scene(kind, rng, &center, &size);
-            CompiledScene c = compile_ok(s);
+            Scene s = random_primitive_scene(kind, rng, &world_center, &size);
+            Result<CompiledScene> compiled = compile_scene(s, CompileOptions{recentre});
+            ASSERT_TRUE(compiled.ok()) << compiled.error();
+            const CompiledScene& c = *compiled;
+            Vec3 center = to_float(DVec3(world_center) - c.render_origin);
             ++scenes;
             bool closed = kind != Kind::quad && kind != Kind::plane && kind != Kind::quad_instance;
             for (int i = 0; i < 100; ++i) {
@@ -127,10 +133,11 @@ TEST(Robustness, SpawnedRaysNeverReHitTheSurfaceTheyLeave) {
                 }
             }
         }
-        EXPECT_EQ(self_hits, 0) << kind_name(kind) << ": " << spawned << " rays from " << scenes << " scenes";
+        EXPECT_EQ(self_hits, 0) << kind_name(kind) << ": " << spawned << " rays from " << scenes << " scenes"
+                                << (recentre ? "" : ", not recentred");
         // The test can fail: without the offset, curved and transformed surfaces are re-hit. (Points on
         // untransformed quads, boxes and axis-aligned planes are exact, and their tests reject t = 0.)
-        if (kind == Kind::sphere || kind == Kind::sphere_instance || kind == Kind::quad_instance) {
+        if (!recentre && (kind == Kind::sphere || kind == Kind::sphere_instance || kind == Kind::quad_instance)) {
             EXPECT_GT(naive_self_hits, 1000) << kind_name(kind);
         }
     }
@@ -143,29 +150,31 @@ namespace {
 /// (`edge_point`) and at a random interior point, so that every segment runs inside the shape and must end on
 /// its wall. Returns how many segments found no wall.
 int count_escapes(const CompiledScene& c, Rng& rng, int rays, Vec3 (*inside)(Rng&), Vec3 (*edge_point)(Rng&),
-                  const Transform& world_from_object) {
+                  const Transform& render_from_object) {
     int escapes = 0;
     const int bounces = 8;
     for (int traced = 0; traced < rays;) {
-        Vec3 p = world_from_object.point(inside(rng));
+        Vec3 p = render_from_object.point(inside(rng));
         ShadingPoint wall;  // unset for the first segment, which starts at an interior point
         for (int b = 0; b < bounces && traced < rays; ++b, ++traced) {
-            Vec3 target = world_from_object.point(b % 2 == 0 ? edge_point(rng) : inside(rng));
+            Vec3 target = render_from_object.point(b % 2 == 0 ? edge_point(rng) : inside(rng));
             // From a wall, an edge of that same wall would make the ray run along it: such a ray is as likely
             // to leave as not, and a scattered ray has no chance of being exactly tangent, so aim elsewhere.
             for (int tries = 0; b > 0 && dot(safe_normalize(target - p), wall.n) < 1e-3f && tries < 1000; ++tries)
-                target = world_from_object.point(b % 2 == 0 ? edge_point(rng) : inside(rng));
+                target = render_from_object.point(b % 2 == 0 ? edge_point(rng) : inside(rng));
             Vec3 d = safe_normalize(target - p);
             Ray ray = make_ray(b == 0 ? p : offset_ray_origin(p, wall.p_error, wall.n, d), d);
             Hit hit;
             if (!c.intersect(ray, 0.0f, infinity, &hit)) {
                 ++escapes;
+                ++traced;
                 break;
             }
             uint32_t material;
             wall = c.shading_point(ray, hit, &material);
             if (wall.front_face) {  // reached the wall from outside: the ray had got out
                 ++escapes;
+                ++traced;
                 break;
             }
             p = wall.p;
@@ -198,25 +207,28 @@ TEST(Robustness, ClosedBoxesAndSpheresTrapAMillionRaysStartedInside) {
     const Case cases[] = {
         {"axis-aligned box", false, {}},
         {"rotated box", false,
-         {{TransformStep::Kind::rotate, Vec3(1, 2, 3), 37.0f}, {TransformStep::Kind::translate, Vec3(3, -2, 7), 0.0f}}},
+         {{TransformStep::Kind::rotate, DVec3(1, 2, 3), 37.0f}, {TransformStep::Kind::translate, DVec3(3, -2, 7), 0.0f}}},
         {"sphere", true, {}},
         {"scaled, rotated sphere", true,
-         {{TransformStep::Kind::scale, Vec3(2, 0.5f, 1), 0.0f}, {TransformStep::Kind::rotate, Vec3(0, 1, 1), 60.0f},
-          {TransformStep::Kind::translate, Vec3(100, 50, -20), 0.0f}}},
+         {{TransformStep::Kind::scale, DVec3(2, 0.5f, 1), 0.0f}, {TransformStep::Kind::rotate, DVec3(0, 1, 1), 60.0f},
+          {TransformStep::Kind::translate, DVec3(100, 50, -20), 0.0f}}},
     };
     for (const Case& k : cases) {
         Scene s;
         uint32_t g = s.add_group("shape");
         uint32_t m = add_lambertian(s, Color(0.5f));
         if (k.sphere)
-            s.groups[g].objects.push_back({SphereShape{Vec3(0), 1.0f, std::nullopt}, m});
+            s.groups[g].objects.push_back({SphereShape{DVec3(0), 1.0f, std::nullopt}, m});
         else
-            s.groups[g].objects.push_back({BoxShape{Vec3(-1), Vec3(1)}, m});
+            s.groups[g].objects.push_back({BoxShape{DVec3(-1), DVec3(1)}, m});
         s.groups[0].instances.push_back({g, k.placement});
         CompiledScene c = compile_ok(s);
         Rng rng(77, k.sphere);
-        int escapes = k.sphere ? count_escapes(c, rng, 1000000, inside_unit_sphere, on_unit_sphere, make_transform(k.placement))
-                               : count_escapes(c, rng, 1000000, inside_unit_box, unit_box_edge, make_transform(k.placement));
+        // The compiled scene works in render space, world space moved by render_origin.
+        Transform render_from_object =
+            then(make_transform(k.placement), DTransform::translate(-c.render_origin)).to_float();
+        int escapes = k.sphere ? count_escapes(c, rng, 1000000, inside_unit_sphere, on_unit_sphere, render_from_object)
+                               : count_escapes(c, rng, 1000000, inside_unit_box, unit_box_edge, render_from_object);
         EXPECT_EQ(escapes, 0) << k.name;
     }
 }
@@ -250,12 +262,12 @@ CheckerCount check_checker_plane(Vec3 point, Vec3 normal, const std::vector<Tran
     t.odd = odd;
     uint32_t m = s.add_material({MaterialType::lambertian, s.add_texture({"checker", t, "", 1, 0})});
     uint32_t g = s.add_group("floor");
-    s.groups[g].objects.push_back({Plane{point, normal}, m});
+    s.groups[g].objects.push_back({PlaneShape{DVec3(point), normal}, m});
     s.groups[0].instances.push_back({g, placement});
-    Transform world_from_group = make_transform(placement);
+    Transform world_from_group = make_transform(placement).to_float();
     Vec3 world_point = world_from_group.point(point);
-    s.camera.look_from = world_point + Vec3(13, 2, 3);
-    s.camera.look_at = world_point;
+    s.camera.look_from = DVec3(world_point + Vec3(13, 2, 3));
+    s.camera.look_at = DVec3(world_point);
     s.camera.vfov = 20.0f;
     CompiledScene c = compile_ok(s);
     Camera cam = make_camera(s.camera, 400, 225);
@@ -333,9 +345,9 @@ TEST(Robustness, CheckeredPlanesTakeTheTileColourOfTheExactHitPoint) {
         {"x = 0.64, seen sideways", Vec3(0.64f, 0, 0), Vec3(1, 0, 0), {}},
         {"tilted", Vec3(0.1f, 0.5f, -0.2f), Vec3(0.3f, 1.0f, 0.2f), {}},
         {"y = 0 instanced, translated to y = 0.96", Vec3(0), Vec3(0, 1, 0),
-         {{TransformStep::Kind::translate, Vec3(0, 0.96f, 0), 0.0f}}},
+         {{TransformStep::Kind::translate, DVec3(0, 0.96f, 0), 0.0f}}},
         {"y = 0 instanced, rotated and translated", Vec3(0), Vec3(0, 1, 0),
-         {{TransformStep::Kind::rotate, Vec3(1, 0, 1), 20.0f}, {TransformStep::Kind::translate, Vec3(1, 2, 3), 0.0f}}},
+         {{TransformStep::Kind::rotate, DVec3(1, 0, 1), 20.0f}, {TransformStep::Kind::translate, DVec3(1, 2, 3), 0.0f}}},
     };
     for (const Case& k : cases) {
         CheckerCount count = check_checker_plane(k.point, k.normal, k.placement);

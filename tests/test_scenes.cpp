@@ -120,7 +120,7 @@ TEST(BuiltinScenes, FloorsArePlanesNotHugeSpheres) {
         Scene s = *make_builtin_scene(name);
         bool has_plane = false;
         for (const Object& o : s.groups[0].objects) {
-            has_plane |= std::holds_alternative<Plane>(o.shape);
+            has_plane |= std::holds_alternative<PlaneShape>(o.shape);
             if (const auto* sp = std::get_if<SphereShape>(&o.shape)) {
                 EXPECT_LT(sp->radius, 100.0f) << name;
             }

@@ -34,7 +34,7 @@ inline RenderState render_scene(const Scene& scene, int width, int height, int s
     settings.samples_per_pixel = spp;
     settings.max_depth = scene.defaults.max_depth;
     settings.seed = seed;
-    Camera cam = make_camera(scene.camera, width, height);
+    Camera cam = make_camera(scene.camera, width, height, c.render_origin);
     RenderState state = make_render_state(settings);
     ThreadPool pool(threads);
     for (int p = 0, done = 0; p < passes; ++p) {

@@ -30,7 +30,7 @@ TEST(CameraController, FlyMovesAlongTheViewAndLookKeepsThePosition) {
     CameraInput look;
     look.looking = true;
     look.mouse_delta = Vec2(100, 0);
-    Vec3 before = cam.look_from;
+    DVec3 before = cam.look_from;
     ASSERT_TRUE(c.update(look, 0.016f, cam));
     EXPECT_EQ(cam.look_from, before);
     EXPECT_NEAR(length(cam.look_at - cam.look_from), 10.0f, 1e-4f);
@@ -56,9 +56,9 @@ TEST(CameraController, OrbitKeepsTheLookAtPointAndDistance) {
     drag.orbiting = true;
     drag.mouse_delta = Vec2(50, -30);
     ASSERT_TRUE(c.update(drag, 0.016f, cam));
-    EXPECT_EQ(cam.look_at, Vec3(0));
-    EXPECT_NEAR(length(cam.look_from - cam.look_at), distance, 1e-3f);
-    EXPECT_GT(length(cam.look_from - Vec3(13, 2, 3)), 0.5f);
+    EXPECT_EQ(cam.look_at, DVec3(0));
+    EXPECT_NEAR(length(cam.look_from - cam.look_at), distance, 1e-3);
+    EXPECT_GT(length(cam.look_from - DVec3(13, 2, 3)), 0.5);
     // Pitch is clamped short of the pole, so the view never flips.
     drag.mouse_delta = Vec2(0, -100000);
     c.update(drag, 0.016f, cam);

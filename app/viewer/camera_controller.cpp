@@ -15,13 +15,14 @@ constexpr float max_pitch = 1.55f;  // just under 90 degrees, so the view never 
 }  // namespace
 
 void CameraController::reset(const CameraDesc& camera) {
-    m_speed = std::max(0.25f * length(camera.look_at - camera.look_from), 1e-3f);
+    m_speed = std::max(0.25f * static_cast<float>(length(camera.look_at - camera.look_from)), 1e-3f);
 }
 
 bool CameraController::update(const CameraInput& in, float dt, CameraDesc& cam) {
     bool changed = false;
     if (in.scroll != 0.0f) m_speed *= std::pow(1.25f, in.scroll);
-    Vec3 view = cam.look_at - cam.look_from;
+    // Directions in float; positions stay in double, so flying far from the origin keeps its precision.
+    Vec3 view = to_float(cam.look_at - cam.look_from);
     float distance = length(view);
     if (distance <= 0.0f) return false;
     Vec3 forward = view / distance;
@@ -32,7 +33,7 @@ bool CameraController::update(const CameraInput& in, float dt, CameraDesc& cam) 
             a.x -= in.mouse_delta.x * m_radians_per_pixel;
             a.y = std::clamp(a.y - in.mouse_delta.y * m_radians_per_pixel, -max_pitch, max_pitch);
             forward = direction_of(a);
-            cam.look_at = cam.look_from + distance * forward;
+            cam.look_at = cam.look_from + DVec3(distance * forward);
             changed = true;
         }
     }
@@ -40,8 +41,8 @@ bool CameraController::update(const CameraInput& in, float dt, CameraDesc& cam) 
         Vec2 a = angles_of(-forward);  // direction from look-at to the eye
         a.x -= in.mouse_delta.x * m_radians_per_pixel;
         a.y = std::clamp(a.y + in.mouse_delta.y * m_radians_per_pixel, -max_pitch, max_pitch);
-        cam.look_from = cam.look_at + distance * direction_of(a);
-        forward = normalize(cam.look_at - cam.look_from);
+        cam.look_from = cam.look_at + DVec3(distance * direction_of(a));
+        forward = normalize(to_float(cam.look_at - cam.look_from));
         changed = true;
     }
 
@@ -55,8 +56,8 @@ bool CameraController::update(const CameraInput& in, float dt, CameraDesc& cam) 
     if (in.down) move -= cam.up;
     if (move != Vec3(0.0f)) {
         Vec3 step = safe_normalize(move) * (m_speed * (in.fast ? 4.0f : 1.0f) * dt);
-        cam.look_from += step;
-        cam.look_at += step;
+        cam.look_from += DVec3(step);
+        cam.look_at += DVec3(step);
         changed = true;
     }
     return changed;

@@ -97,7 +97,7 @@ void RenderWorker::run() {
                 // The accumulation is cleared just before the first full pass, so the first preview is not
                 // kept waiting on it.
                 needs_reset = true;
-                camera = make_camera(job.camera, job.settings.width, job.settings.height);
+                camera = make_camera(job.camera, job.settings.width, job.settings.height, job.scene->render_origin);
                 preview_stage = 0;
                 started = Clock::now();
                 rays = 0;

@@ -326,11 +326,11 @@ private:
 
     /// The closest hit of the pinhole ray through a pixel, on the UI's own copy of the scene.
     bool pick(Vec2 pixel, Hit* hit, Ray* ray) const {
-        Camera cam = make_camera(m_camera, m_settings.width, m_settings.height);
+        Camera cam = make_camera(m_camera, m_settings.width, m_settings.height, m_pick.render_origin);
         *ray = generate_ray(cam, pixel, Vec2(0.5f), 0.0f);
         ray->origin = cam.origin;
         ray->time = cam.shutter_open;
-        return m_pick.intersect(*ray, 1e-3f, infinity, hit);
+        return m_pick.intersect(*ray, 0.0f, infinity, hit);
     }
 
     void click(Vec2 pixel, bool ctrl) {
@@ -342,8 +342,8 @@ private:
                 m_status = "focus: nothing under the cursor";
                 return;
             }
-            Vec3 forward = normalize(m_camera.look_at - m_camera.look_from);
-            float distance = dot(ray.at(hit.t) - m_camera.look_from, forward);
+            Vec3 forward = normalize(to_float(m_camera.look_at - m_camera.look_from));
+            float distance = dot(ray.at(hit.t) - ray.origin, forward);  // both in render space
             if (distance > 0.0f) {
                 m_camera.focus_distance = distance;
                 m_status = "focus distance set to " + std::to_string(distance);
@@ -458,8 +458,9 @@ private:
 
     void camera_panel() {
         bool changed = false;
-        changed |= ImGui::DragFloat3("look from", &m_camera.look_from.x, 0.05f);
-        changed |= ImGui::DragFloat3("look at", &m_camera.look_at.x, 0.05f);
+        const float drag_speed = 0.05f;
+        changed |= ImGui::DragScalarN("look from", ImGuiDataType_Double, &m_camera.look_from.x, 3, drag_speed);
+        changed |= ImGui::DragScalarN("look at", ImGuiDataType_Double, &m_camera.look_at.x, 3, drag_speed);
         changed |= ImGui::SliderFloat("vfov", &m_camera.vfov, 1.0f, 150.0f, "%.1f deg");
         changed |= ImGui::SliderFloat("aperture", &m_camera.defocus_angle, 0.0f, 20.0f, "%.2f deg");
         changed |= ImGui::DragFloat("focus distance", &m_camera.focus_distance, 0.05f, 0.01f, 1e6f, "%.3f");
@@ -471,7 +472,7 @@ private:
             // Keep values a camera can use; the BVH's motion bounds cover shutter times in [0, 1].
             m_camera.focus_distance = std::max(m_camera.focus_distance, 1e-3f);
             m_camera.shutter_close = std::max(m_camera.shutter_close, m_camera.shutter_open);
-            if (length_squared(m_camera.look_at - m_camera.look_from) == 0.0f) m_camera.look_at.z += 1e-3f;
+            if (m_camera.look_at == m_camera.look_from) m_camera.look_at.z += 1e-3;
             submit(true);
         }
     }

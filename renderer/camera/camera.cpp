@@ -2,22 +2,26 @@
 
 namespace glint {
 
-Camera make_camera(const CameraDesc& desc, int width, int height) {
+Camera make_camera(const CameraDesc& desc, int width, int height, DVec3 render_origin) {
     Camera cam{};
-    cam.origin = desc.look_from;
-    Vec3 w = safe_normalize(desc.look_from - desc.look_at);
-    Vec3 u = safe_normalize(cross(desc.up, w), Vec3(1.0f, 0.0f, 0.0f));
-    Vec3 v = cross(w, u);
-    float viewport_height = 2.0f * std::tan(radians(desc.vfov) / 2.0f) * desc.focus_distance;
-    float viewport_width = viewport_height * static_cast<float>(width) / static_cast<float>(height);
-    Vec3 across = viewport_width * u, down = -viewport_height * v;
-    cam.pixel_du = across / static_cast<float>(width);
-    cam.pixel_dv = down / static_cast<float>(height);
-    cam.pixel_origin = desc.look_from - desc.focus_distance * w - across / 2.0f - down / 2.0f;
-    float lens_radius = desc.focus_distance * std::tan(radians(desc.defocus_angle) / 2.0f);
-    cam.defocus_u = lens_radius * u;
-    cam.defocus_v = lens_radius * v;
-    cam.forward = -w;
+    DVec3 from = desc.look_from - render_origin;
+    DVec3 view = desc.look_from - desc.look_at;
+    DVec3 w = length(view) > 0.0 ? glm::normalize(view) : DVec3(0, 0, 1);
+    DVec3 side = glm::cross(DVec3(desc.up), w);
+    DVec3 u = length(side) > 0.0 ? glm::normalize(side) : DVec3(1, 0, 0);
+    DVec3 v = glm::cross(w, u);
+    double focus = desc.focus_distance;
+    double viewport_height = 2.0 * std::tan(desc.vfov * (3.14159265358979323846 / 360.0)) * focus;
+    double viewport_width = viewport_height * width / height;
+    DVec3 across = viewport_width * u, down = -viewport_height * v;
+    cam.origin = to_float(from);
+    cam.pixel_du = to_float(across / static_cast<double>(width));
+    cam.pixel_dv = to_float(down / static_cast<double>(height));
+    cam.pixel_origin = to_float(from - focus * w - across / 2.0 - down / 2.0);
+    double lens_radius = focus * std::tan(desc.defocus_angle * (3.14159265358979323846 / 360.0));
+    cam.defocus_u = to_float(lens_radius * u);
+    cam.defocus_v = to_float(lens_radius * v);
+    cam.forward = to_float(-w);
     cam.shutter_open = desc.shutter_open;
     cam.shutter_close = desc.shutter_close;
     return cam;

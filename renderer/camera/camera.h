@@ -8,8 +8,8 @@ namespace glint {
 
 /// The camera as a scene describes it. Angles in degrees, distances in scene units.
 struct CameraDesc {
-    Vec3 look_from{0.0f, 0.0f, 0.0f};
-    Vec3 look_at{0.0f, 0.0f, -1.0f};
+    DVec3 look_from{0.0, 0.0, 0.0};
+    DVec3 look_at{0.0, 0.0, -1.0};
     Vec3 up{0.0f, 1.0f, 0.0f};
     float vfov = 90.0f;  ///< vertical field of view, degrees, in (0, 180)
     float defocus_angle = 0.0f;  ///< cone angle through each pixel at the focus plane, degrees; 0 = pinhole
@@ -18,7 +18,7 @@ struct CameraDesc {
     float shutter_close = 1.0f;  ///< time it closes, >= shutter_open
 };
 
-/// A camera prepared for an image of a given size.
+/// A camera prepared for an image of a given size, in render space (world minus the scene's render origin).
 struct Camera {
     Vec3 origin;
     Vec3 pixel_origin;  ///< the upper-left corner of pixel (0, 0) on the focus plane
@@ -28,7 +28,9 @@ struct Camera {
     float shutter_open, shutter_close;
 };
 
-Camera make_camera(const CameraDesc& desc, int width, int height);
+/// `render_origin` is the world point the render space is centred on (CompiledScene::render_origin); the
+/// camera is computed in double and rounded once it is relative to it.
+Camera make_camera(const CameraDesc& desc, int width, int height, DVec3 render_origin = DVec3(0.0));
 
 /// The ray through film position (x, y) in pixels (origin top-left, y down), for lens sample `lens` and time
 /// sample `time_u`, both in [0,1). The direction is unit length.

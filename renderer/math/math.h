@@ -15,6 +15,13 @@ namespace glint {
 using Vec2 = glm::vec2;
 using Vec3 = glm::vec3;
 using Mat3 = glm::mat3;
+/// Double precision, for positions in a scene description: a small object a million units from the origin
+/// keeps its shape there, and compile_scene() rounds to float only after moving it near the render origin.
+using DVec3 = glm::dvec3;
+using DMat3 = glm::dmat3;
+
+/// The float nearest to each component.
+inline Vec3 to_float(DVec3 v) { return Vec3(v); }
 /// Linear RGB radiance or reflectance.
 using Color = glm::vec3;
 
@@ -32,6 +39,7 @@ inline float max_component(Vec3 v) { return std::fmax(v.x, std::fmax(v.y, v.z));
 inline float min_component(Vec3 v) { return std::fmin(v.x, std::fmin(v.y, v.z)); }
 inline float radians(float degrees) { return degrees * (pi / 180.0f); }
 inline bool is_finite(Vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+inline bool is_finite(DVec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 /// Rec. 709 luminance of linear RGB, in any precision.
 template <class T>
 T luminance(T r, T g, T b) {

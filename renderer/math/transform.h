@@ -5,17 +5,14 @@
 
 namespace glint {
 
-/// p' = linear * p + translation, with the inverse kept beside it.
+/// p' = linear * p + translation, with the inverse kept beside it: the single-precision form the renderer
+/// applies to rays and hit points. Built by rounding a DTransform (DTransform::to_float).
 struct Transform {
     Mat3 linear{1.0f};
     Vec3 translation{0.0f};
     Mat3 inverse_linear{1.0f};
 
     static Transform identity() { return {}; }
-    static Transform translate(Vec3 offset);
-    /// Right-handed rotation by `degrees` about the unit `axis`.
-    static Transform rotate(Vec3 axis, float degrees);
-    static Transform scale(Vec3 factors);
 
     Vec3 point(Vec3 p) const { return linear * p + translation; }
     /// Transforms a point known to within `p_error` per axis; `out_error` bounds the result's error, the
@@ -35,7 +32,29 @@ struct Transform {
     bool is_identity() const { return linear == Mat3(1.0f) && translation == Vec3(0.0f); }
 };
 
+/// A transform in double precision, as a scene description composes its instance placements: exact enough
+/// that translations of a million units and scales of 1e-4 compose without losing the small object placed.
+/// Rounded to a float Transform only once it maps to render space (to_float).
+struct DTransform {
+    DMat3 linear{1.0};
+    DVec3 translation{0.0};
+    DMat3 inverse_linear{1.0};
+
+    static DTransform translate(DVec3 offset);
+    /// Right-handed rotation by `degrees` about `axis` (any non-zero length).
+    static DTransform rotate(DVec3 axis, double degrees);
+    /// Non-zero factors per axis.
+    static DTransform scale(DVec3 factors);
+
+    DVec3 point(DVec3 p) const { return linear * p + translation; }
+    DVec3 vector(DVec3 v) const { return linear * v; }
+    DVec3 normal(DVec3 n) const { return glm::transpose(inverse_linear) * n; }
+    DTransform inverse() const { return {inverse_linear, -(inverse_linear * translation), linear}; }
+    /// The float transform nearest to this one, its inverse rounded from the double inverse.
+    Transform to_float() const { return {Mat3(linear), Vec3(translation), Mat3(inverse_linear)}; }
+};
+
 /// The transform that applies `first`, then `second`.
-Transform then(const Transform& first, const Transform& second);
+DTransform then(const DTransform& first, const DTransform& second);
 
 }  // namespace glint

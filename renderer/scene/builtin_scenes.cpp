@@ -8,9 +8,9 @@ namespace {
 
 const Color book2_sky(0.70f, 0.80f, 1.00f);
 
-Vec3 v3(double x, double y, double z) { return Vec3(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)); }
+DVec3 v3(double x, double y, double z) { return DVec3(x, y, z); }
 
-CameraDesc look(Vec3 from, Vec3 at, float vfov, float defocus_angle = 0.0f, float focus_distance = 10.0f) {
+CameraDesc look(DVec3 from, DVec3 at, float vfov, float defocus_angle = 0.0f, float focus_distance = 10.0f) {
     CameraDesc c;
     c.look_from = from;
     c.look_at = at;
@@ -55,7 +55,7 @@ uint32_t add_textured_lambertian(Scene& s, uint32_t texture) {
     return s.add_material({MaterialType::lambertian, texture});
 }
 
-Plane floor_at(float y) { return Plane{Vec3(0.0f, y, 0.0f), Vec3(0.0f, 1.0f, 0.0f)}; }
+PlaneShape floor_at(double y) { return PlaneShape{DVec3(0.0, y, 0.0), Vec3(0.0f, 1.0f, 0.0f)}; }
 
 /// Book 1's grid of small spheres; `moving` adds book 2's vertical bounce to the Lambertian ones.
 void add_sphere_grid(Scene& s, GlibcRandom& rand, bool moving) {
@@ -67,7 +67,7 @@ void add_sphere_grid(Scene& s, GlibcRandom& rand, bool moving) {
             double x = a + 0.9 * rand.uniform();
             double dx = x - 4.0, dy = 0.2 - 0.2, dz = z - 0.0;
             if (std::sqrt(dx * dx + dy * dy + dz * dz) <= 0.9) continue;
-            Vec3 center = v3(x, 0.2, z);
+            DVec3 center = v3(x, 0.2, z);
             if (choose_mat < 0.8) {
                 // color::random() * color::random(): the right operand is drawn first, each z, y, x.
                 double rz = rand.uniform(), ry = rand.uniform(), rx = rand.uniform();
@@ -84,84 +84,84 @@ void add_sphere_grid(Scene& s, GlibcRandom& rand, bool moving) {
                 s.add(SphereShape{center, 0.2f, std::nullopt}, add_dielectric(s, 1.5f));
             }
         }
-    s.add(SphereShape{Vec3(0, 1, 0), 1.0f, std::nullopt}, add_dielectric(s, 1.5f));
-    s.add(SphereShape{Vec3(-4, 1, 0), 1.0f, std::nullopt}, add_lambertian(s, Color(0.4f, 0.2f, 0.1f)));
-    s.add(SphereShape{Vec3(4, 1, 0), 1.0f, std::nullopt}, add_metal(s, Color(0.7f, 0.6f, 0.5f), 0.0f));
+    s.add(SphereShape{DVec3(0, 1, 0), 1.0f, std::nullopt}, add_dielectric(s, 1.5f));
+    s.add(SphereShape{DVec3(-4, 1, 0), 1.0f, std::nullopt}, add_lambertian(s, Color(0.4f, 0.2f, 0.1f)));
+    s.add(SphereShape{DVec3(4, 1, 0), 1.0f, std::nullopt}, add_metal(s, Color(0.7f, 0.6f, 0.5f), 0.0f));
 }
 
 Scene make_cover() {
-    Scene s = base("cover", look(Vec3(13, 2, 3), Vec3(0, 0, 0), 20.0f, 0.6f, 10.0f), {1200, 675, 10, 20});
-    s.add(floor_at(0.0f), add_lambertian(s, Color(0.5f)));
+    Scene s = base("cover", look(DVec3(13, 2, 3), DVec3(0, 0, 0), 20.0f, 0.6f, 10.0f), {1200, 675, 10, 20});
+    s.add(floor_at(0.0), add_lambertian(s, Color(0.5f)));
     GlibcRandom rand(1);
     add_sphere_grid(s, rand, false);
     return s;
 }
 
 Scene make_three_spheres() {
-    Scene s = base("three-spheres", look(Vec3(-2, 2, 1), Vec3(0, 0, -1), 20.0f, 10.0f, 3.4f), {400, 225, 100, 50});
-    s.add(floor_at(-0.5f), add_lambertian(s, Color(0.8f, 0.8f, 0.0f)));
-    s.add(SphereShape{Vec3(0, 0, -1.2f), 0.5f, std::nullopt}, add_lambertian(s, Color(0.1f, 0.2f, 0.5f)));
-    s.add(SphereShape{Vec3(-1, 0, -1), 0.5f, std::nullopt}, add_dielectric(s, 1.5f));
-    s.add(SphereShape{Vec3(-1, 0, -1), 0.4f, std::nullopt}, add_dielectric(s, 1.0f / 1.5f));
-    s.add(SphereShape{Vec3(1, 0, -1), 0.5f, std::nullopt}, add_metal(s, Color(0.8f, 0.6f, 0.2f), 0.0f));
+    Scene s = base("three-spheres", look(DVec3(-2, 2, 1), DVec3(0, 0, -1), 20.0f, 10.0f, 3.4f), {400, 225, 100, 50});
+    s.add(floor_at(-0.5), add_lambertian(s, Color(0.8f, 0.8f, 0.0f)));
+    s.add(SphereShape{DVec3(0, 0, -1.2), 0.5f, std::nullopt}, add_lambertian(s, Color(0.1f, 0.2f, 0.5f)));
+    s.add(SphereShape{DVec3(-1, 0, -1), 0.5f, std::nullopt}, add_dielectric(s, 1.5f));
+    s.add(SphereShape{DVec3(-1, 0, -1), 0.4f, std::nullopt}, add_dielectric(s, 1.0f / 1.5f));
+    s.add(SphereShape{DVec3(1, 0, -1), 0.5f, std::nullopt}, add_metal(s, Color(0.8f, 0.6f, 0.2f), 0.0f));
     return s;
 }
 
 Scene make_bouncing_spheres() {
-    Scene s = base("bouncing-spheres", look(Vec3(13, 2, 3), Vec3(0, 0, 0), 20.0f, 0.02f, 10.0f), {400, 225, 100, 50});
+    Scene s = base("bouncing-spheres", look(DVec3(13, 2, 3), DVec3(0, 0, 0), 20.0f, 0.02f, 10.0f), {400, 225, 100, 50});
     set_solid_background(s, book2_sky);
     uint32_t checker = add_checker(s, 0.32f, Color(0.2f, 0.3f, 0.1f), Color(0.9f));
-    s.add(floor_at(0.0f), add_textured_lambertian(s, checker));
+    s.add(floor_at(0.0), add_textured_lambertian(s, checker));
     GlibcRandom rand(1);
     add_sphere_grid(s, rand, true);
     return s;
 }
 
 Scene make_checkered_spheres() {
-    Scene s = base("checkered-spheres", look(Vec3(13, 2, 3), Vec3(0, 0, 0), 20.0f), {400, 225, 100, 50});
+    Scene s = base("checkered-spheres", look(DVec3(13, 2, 3), DVec3(0, 0, 0), 20.0f), {400, 225, 100, 50});
     set_solid_background(s, book2_sky);
     uint32_t m = add_textured_lambertian(s, add_checker(s, 0.32f, Color(0.2f, 0.3f, 0.1f), Color(0.9f)));
-    s.add(SphereShape{Vec3(0, -10, 0), 10.0f, std::nullopt}, m);
-    s.add(SphereShape{Vec3(0, 10, 0), 10.0f, std::nullopt}, m);
+    s.add(SphereShape{DVec3(0, -10, 0), 10.0f, std::nullopt}, m);
+    s.add(SphereShape{DVec3(0, 10, 0), 10.0f, std::nullopt}, m);
     return s;
 }
 
 Scene make_earth() {
-    Scene s = base("earth", look(Vec3(0, 0, 12), Vec3(0, 0, 0), 20.0f), {400, 225, 100, 50});
+    Scene s = base("earth", look(DVec3(0, 0, 12), DVec3(0, 0, 0), 20.0f), {400, 225, 100, 50});
     set_solid_background(s, book2_sky);
-    s.add(SphereShape{Vec3(0, 0, 0), 2.0f, std::nullopt}, add_textured_lambertian(s, add_earth(s)));
+    s.add(SphereShape{DVec3(0, 0, 0), 2.0f, std::nullopt}, add_textured_lambertian(s, add_earth(s)));
     return s;
 }
 
 Scene make_perlin_spheres() {
-    Scene s = base("perlin-spheres", look(Vec3(13, 2, 3), Vec3(0, 0, 0), 20.0f), {400, 225, 100, 50});
+    Scene s = base("perlin-spheres", look(DVec3(13, 2, 3), DVec3(0, 0, 0), 20.0f), {400, 225, 100, 50});
     set_solid_background(s, book2_sky);
     uint32_t m = add_textured_lambertian(s, add_noise(s, 4.0f, 0));
-    s.add(floor_at(0.0f), m);
-    s.add(SphereShape{Vec3(0, 2, 0), 2.0f, std::nullopt}, m);
+    s.add(floor_at(0.0), m);
+    s.add(SphereShape{DVec3(0, 2, 0), 2.0f, std::nullopt}, m);
     return s;
 }
 
 Scene make_quads() {
-    Scene s = base("quads", look(Vec3(0, 0, 9), Vec3(0, 0, 0), 80.0f), {400, 400, 100, 50});
+    Scene s = base("quads", look(DVec3(0, 0, 9), DVec3(0, 0, 0), 80.0f), {400, 400, 100, 50});
     set_solid_background(s, book2_sky);
-    s.add(Quad{Vec3(-3, -2, 5), Vec3(0, 0, -4), Vec3(0, 4, 0)}, add_lambertian(s, Color(1.0f, 0.2f, 0.2f)));
-    s.add(Quad{Vec3(-2, -2, 0), Vec3(4, 0, 0), Vec3(0, 4, 0)}, add_lambertian(s, Color(0.2f, 1.0f, 0.2f)));
-    s.add(Quad{Vec3(3, -2, 1), Vec3(0, 0, 4), Vec3(0, 4, 0)}, add_lambertian(s, Color(0.2f, 0.2f, 1.0f)));
-    s.add(Quad{Vec3(-2, 3, 1), Vec3(4, 0, 0), Vec3(0, 0, 4)}, add_lambertian(s, Color(1.0f, 0.5f, 0.0f)));
-    s.add(Quad{Vec3(-2, -3, 5), Vec3(4, 0, 0), Vec3(0, 0, -4)}, add_lambertian(s, Color(0.2f, 0.8f, 0.8f)));
+    s.add(QuadShape{DVec3(-3, -2, 5), Vec3(0, 0, -4), Vec3(0, 4, 0)}, add_lambertian(s, Color(1.0f, 0.2f, 0.2f)));
+    s.add(QuadShape{DVec3(-2, -2, 0), Vec3(4, 0, 0), Vec3(0, 4, 0)}, add_lambertian(s, Color(0.2f, 1.0f, 0.2f)));
+    s.add(QuadShape{DVec3(3, -2, 1), Vec3(0, 0, 4), Vec3(0, 4, 0)}, add_lambertian(s, Color(0.2f, 0.2f, 1.0f)));
+    s.add(QuadShape{DVec3(-2, 3, 1), Vec3(4, 0, 0), Vec3(0, 0, 4)}, add_lambertian(s, Color(1.0f, 0.5f, 0.0f)));
+    s.add(QuadShape{DVec3(-2, -3, 5), Vec3(4, 0, 0), Vec3(0, 0, -4)}, add_lambertian(s, Color(0.2f, 0.8f, 0.8f)));
     return s;
 }
 
 Scene make_simple_light() {
-    Scene s = base("simple-light", look(Vec3(26, 3, 6), Vec3(0, 2, 0), 20.0f), {400, 225, 100, 50});
+    Scene s = base("simple-light", look(DVec3(26, 3, 6), DVec3(0, 2, 0), 20.0f), {400, 225, 100, 50});
     set_solid_background(s, Color(0.0f));
     uint32_t m = add_textured_lambertian(s, add_noise(s, 4.0f, 0));
-    s.add(floor_at(0.0f), m);
-    s.add(SphereShape{Vec3(0, 2, 0), 2.0f, std::nullopt}, m);
+    s.add(floor_at(0.0), m);
+    s.add(SphereShape{DVec3(0, 2, 0), 2.0f, std::nullopt}, m);
     uint32_t light = add_diffuse_light(s, Color(4.0f));
-    s.add(SphereShape{Vec3(0, 7, 0), 2.0f, std::nullopt}, light);
-    s.add(Quad{Vec3(3, 1, -2), Vec3(2, 0, 0), Vec3(0, 2, 0)}, light);
+    s.add(SphereShape{DVec3(0, 7, 0), 2.0f, std::nullopt}, light);
+    s.add(QuadShape{DVec3(3, 1, -2), Vec3(2, 0, 0), Vec3(0, 2, 0)}, light);
     return s;
 }
 
@@ -169,35 +169,35 @@ struct CornellMaterials {
     uint32_t red, white, green;
 };
 
-CornellMaterials add_cornell_walls(Scene& s, const Quad& light_quad, Color light, const Quad& ceiling) {
+CornellMaterials add_cornell_walls(Scene& s, const QuadShape& light_quad, Color light, const QuadShape& ceiling) {
     CornellMaterials m{add_lambertian(s, Color(0.65f, 0.05f, 0.05f)), add_lambertian(s, Color(0.73f)),
                        add_lambertian(s, Color(0.12f, 0.45f, 0.15f))};
-    s.add(Quad{Vec3(555, 0, 0), Vec3(0, 555, 0), Vec3(0, 0, 555)}, m.green);
-    s.add(Quad{Vec3(0, 0, 0), Vec3(0, 555, 0), Vec3(0, 0, 555)}, m.red);
+    s.add(QuadShape{DVec3(555, 0, 0), Vec3(0, 555, 0), Vec3(0, 0, 555)}, m.green);
+    s.add(QuadShape{DVec3(0, 0, 0), Vec3(0, 555, 0), Vec3(0, 0, 555)}, m.red);
     s.add(light_quad, add_diffuse_light(s, light));
-    s.add(Quad{Vec3(0, 0, 0), Vec3(555, 0, 0), Vec3(0, 0, 555)}, m.white);
+    s.add(QuadShape{DVec3(0, 0, 0), Vec3(555, 0, 0), Vec3(0, 0, 555)}, m.white);
     s.add(ceiling, m.white);
-    s.add(Quad{Vec3(0, 0, 555), Vec3(555, 0, 0), Vec3(0, 555, 0)}, m.white);
+    s.add(QuadShape{DVec3(0, 0, 555), Vec3(555, 0, 0), Vec3(0, 555, 0)}, m.white);
     return m;
 }
 
 /// Places `object` in its own group, rotated about y by `degrees`, then translated.
-void add_placed(Scene& s, const std::string& name, Object object, float degrees, Vec3 offset) {
+void add_placed(Scene& s, const std::string& name, Object object, double degrees, DVec3 offset) {
     uint32_t g = s.add_group(name);
     s.groups[g].objects.push_back(std::move(object));
     s.groups[0].instances.push_back(
-        {g, {{TransformStep::Kind::rotate, Vec3(0, 1, 0), degrees}, {TransformStep::Kind::translate, offset, 0.0f}}});
+        {g, {{TransformStep::Kind::rotate, DVec3(0, 1, 0), degrees}, {TransformStep::Kind::translate, offset, 0.0}}});
 }
 
-CameraDesc cornell_camera() { return look(Vec3(278, 278, -800), Vec3(278, 278, 0), 40.0f); }
+CameraDesc cornell_camera() { return look(DVec3(278, 278, -800), DVec3(278, 278, 0), 40.0f); }
 
 Scene make_cornell_box() {
     Scene s = base("cornell-box", cornell_camera(), {600, 600, 200, 50});
     set_solid_background(s, Color(0.0f));
-    CornellMaterials m = add_cornell_walls(s, Quad{Vec3(343, 554, 332), Vec3(-130, 0, 0), Vec3(0, 0, -105)}, Color(15.0f),
-                                           Quad{Vec3(555, 555, 555), Vec3(-555, 0, 0), Vec3(0, 0, -555)});
-    add_placed(s, "tall box", Object{BoxShape{Vec3(0), Vec3(165, 330, 165)}, m.white}, 15.0f, Vec3(265, 0, 295));
-    add_placed(s, "short box", Object{BoxShape{Vec3(0), Vec3(165, 165, 165)}, m.white}, -18.0f, Vec3(130, 0, 65));
+    CornellMaterials m = add_cornell_walls(s, QuadShape{DVec3(343, 554, 332), Vec3(-130, 0, 0), Vec3(0, 0, -105)}, Color(15.0f),
+                                           QuadShape{DVec3(555, 555, 555), Vec3(-555, 0, 0), Vec3(0, 0, -555)});
+    add_placed(s, "tall box", Object{BoxShape{DVec3(0), DVec3(165, 330, 165)}, m.white}, 15.0, DVec3(265, 0, 295));
+    add_placed(s, "short box", Object{BoxShape{DVec3(0), DVec3(165, 165, 165)}, m.white}, -18.0, DVec3(130, 0, 65));
     return s;
 }
 
@@ -205,17 +205,17 @@ Scene make_cornell_smoke() {
     Scene s = base("cornell-smoke", cornell_camera(),
                    {600, 600, 200, 50});
     set_solid_background(s, Color(0.0f));
-    add_cornell_walls(s, Quad{Vec3(113, 554, 127), Vec3(330, 0, 0), Vec3(0, 0, 305)}, Color(7.0f),
-                      Quad{Vec3(0, 555, 0), Vec3(555, 0, 0), Vec3(0, 0, 555)});
-    add_placed(s, "black smoke", Object{BoxShape{Vec3(0), Vec3(165, 330, 165)}, add_isotropic(s, Color(0.0f)), 0.01f}, 15.0f,
-               Vec3(265, 0, 295));
-    add_placed(s, "white smoke", Object{BoxShape{Vec3(0), Vec3(165, 165, 165)}, add_isotropic(s, Color(1.0f)), 0.01f}, -18.0f,
-               Vec3(130, 0, 65));
+    add_cornell_walls(s, QuadShape{DVec3(113, 554, 127), Vec3(330, 0, 0), Vec3(0, 0, 305)}, Color(7.0f),
+                      QuadShape{DVec3(0, 555, 0), Vec3(555, 0, 0), Vec3(0, 0, 555)});
+    add_placed(s, "black smoke", Object{BoxShape{DVec3(0), DVec3(165, 330, 165)}, add_isotropic(s, Color(0.0f)), 0.01f}, 15.0,
+               DVec3(265, 0, 295));
+    add_placed(s, "white smoke", Object{BoxShape{DVec3(0), DVec3(165, 165, 165)}, add_isotropic(s, Color(1.0f)), 0.01f}, -18.0,
+               DVec3(130, 0, 65));
     return s;
 }
 
 Scene make_final() {
-    Scene s = base("final", look(Vec3(478, 278, -600), Vec3(278, 278, 0), 40.0f), {400, 400, 250, 4});
+    Scene s = base("final", look(DVec3(478, 278, -600), DVec3(278, 278, 0), 40.0f), {400, 400, 250, 4});
     set_solid_background(s, Color(0.0f));
     GlibcRandom rand(1);
     uint32_t ground = add_lambertian(s, Color(0.48f, 0.83f, 0.53f));
@@ -227,17 +227,17 @@ Scene make_final() {
             s.groups[boxes].objects.push_back({BoxShape{v3(x0, 0, z0), v3(x0 + 100, y1, z0 + 100)}, ground});
         }
     s.groups[0].instances.push_back({boxes, {}});
-    s.add(Quad{Vec3(123, 554, 147), Vec3(300, 0, 0), Vec3(0, 0, 265)}, add_diffuse_light(s, Color(7.0f)));
-    s.add(SphereShape{Vec3(400, 400, 200), 50.0f, Vec3(430, 400, 200)}, add_lambertian(s, Color(0.7f, 0.3f, 0.1f)));
-    s.add(SphereShape{Vec3(260, 150, 45), 50.0f, std::nullopt}, add_dielectric(s, 1.5f));
-    s.add(SphereShape{Vec3(0, 150, 145), 50.0f, std::nullopt}, add_metal(s, Color(0.8f, 0.8f, 0.9f), 1.0f));
-    SphereShape blue{Vec3(360, 150, 145), 70.0f, std::nullopt};
+    s.add(QuadShape{DVec3(123, 554, 147), Vec3(300, 0, 0), Vec3(0, 0, 265)}, add_diffuse_light(s, Color(7.0f)));
+    s.add(SphereShape{DVec3(400, 400, 200), 50.0f, DVec3(430, 400, 200)}, add_lambertian(s, Color(0.7f, 0.3f, 0.1f)));
+    s.add(SphereShape{DVec3(260, 150, 45), 50.0f, std::nullopt}, add_dielectric(s, 1.5f));
+    s.add(SphereShape{DVec3(0, 150, 145), 50.0f, std::nullopt}, add_metal(s, Color(0.8f, 0.8f, 0.9f), 1.0f));
+    SphereShape blue{DVec3(360, 150, 145), 70.0f, std::nullopt};
     s.add(blue, add_dielectric(s, 1.5f));
     s.add(blue, add_isotropic(s, Color(0.2f, 0.4f, 0.9f)), 0.2f);
-    s.add(SphereShape{Vec3(0), 5000.0f, std::nullopt}, add_isotropic(s, Color(1.0f)), 0.0001f);
-    s.add(SphereShape{Vec3(400, 200, 400), 100.0f, std::nullopt}, add_textured_lambertian(s, add_earth(s)));
+    s.add(SphereShape{DVec3(0), 5000.0f, std::nullopt}, add_isotropic(s, Color(1.0f)), 0.0001f);
+    s.add(SphereShape{DVec3(400, 200, 400), 100.0f, std::nullopt}, add_textured_lambertian(s, add_earth(s)));
     // The noise texture's Perlin table is the next 1533 draws of the stream, after the 400 box heights.
-    s.add(SphereShape{Vec3(220, 280, 300), 80.0f, std::nullopt}, add_textured_lambertian(s, add_noise(s, 0.2f, 400)));
+    s.add(SphereShape{DVec3(220, 280, 300), 80.0f, std::nullopt}, add_textured_lambertian(s, add_noise(s, 0.2f, 400)));
     (void)make_perlin_table(rand);
     uint32_t white = add_lambertian(s, Color(0.73f));
     uint32_t cluster = s.add_group("sphere cluster");
@@ -246,8 +246,8 @@ Scene make_final() {
         s.groups[cluster].objects.push_back({SphereShape{v3(x, y, z), 10.0f, std::nullopt}, white});
     }
     s.groups[0].instances.push_back({cluster,
-                                     {{TransformStep::Kind::rotate, Vec3(0, 1, 0), 15.0f},
-                                      {TransformStep::Kind::translate, Vec3(-100, 270, 395), 0.0f}}});
+                                     {{TransformStep::Kind::rotate, DVec3(0, 1, 0), 15.0},
+                                      {TransformStep::Kind::translate, DVec3(-100, 270, 395), 0.0}}});
     return s;
 }
 
@@ -257,14 +257,14 @@ Scene make_cornell_glass() {
     uint32_t red = add_lambertian(s, Color(0.65f, 0.05f, 0.05f));
     uint32_t white = add_lambertian(s, Color(0.73f));
     uint32_t green = add_lambertian(s, Color(0.12f, 0.45f, 0.15f));
-    s.add(Quad{Vec3(555, 0, 0), Vec3(0, 0, 555), Vec3(0, 555, 0)}, green);
-    s.add(Quad{Vec3(0, 0, 555), Vec3(0, 0, -555), Vec3(0, 555, 0)}, red);
-    s.add(Quad{Vec3(0, 555, 0), Vec3(555, 0, 0), Vec3(0, 0, 555)}, white);
-    s.add(Quad{Vec3(0, 0, 555), Vec3(555, 0, 0), Vec3(0, 0, -555)}, white);
-    s.add(Quad{Vec3(555, 0, 555), Vec3(-555, 0, 0), Vec3(0, 555, 0)}, white);
-    s.add(Quad{Vec3(213, 554, 227), Vec3(130, 0, 0), Vec3(0, 0, 105)}, add_diffuse_light(s, Color(15.0f), false));
-    add_placed(s, "tall box", Object{BoxShape{Vec3(0), Vec3(165, 330, 165)}, white}, 15.0f, Vec3(265, 0, 295));
-    s.add(SphereShape{Vec3(190, 90, 190), 90.0f, std::nullopt}, add_dielectric(s, 1.5f));
+    s.add(QuadShape{DVec3(555, 0, 0), Vec3(0, 0, 555), Vec3(0, 555, 0)}, green);
+    s.add(QuadShape{DVec3(0, 0, 555), Vec3(0, 0, -555), Vec3(0, 555, 0)}, red);
+    s.add(QuadShape{DVec3(0, 555, 0), Vec3(555, 0, 0), Vec3(0, 0, 555)}, white);
+    s.add(QuadShape{DVec3(0, 0, 555), Vec3(555, 0, 0), Vec3(0, 0, -555)}, white);
+    s.add(QuadShape{DVec3(555, 0, 555), Vec3(-555, 0, 0), Vec3(0, 555, 0)}, white);
+    s.add(QuadShape{DVec3(213, 554, 227), Vec3(130, 0, 0), Vec3(0, 0, 105)}, add_diffuse_light(s, Color(15.0f), false));
+    add_placed(s, "tall box", Object{BoxShape{DVec3(0), DVec3(165, 330, 165)}, white}, 15.0, DVec3(265, 0, 295));
+    s.add(SphereShape{DVec3(190, 90, 190), 90.0f, std::nullopt}, add_dielectric(s, 1.5f));
     return s;
 }
 

@@ -252,11 +252,62 @@ Aabb primitive_bounds(const Blas& blas, const Primitive& prim, float time0, floa
 namespace {
 
 bool finite(Vec3 v) { return is_finite(v); }
+bool finite(DVec3 v) { return is_finite(v); }
 bool finite(float f) { return std::isfinite(f); }
+bool finite(double f) { return std::isfinite(f); }
+
+/// Axis-aligned bounds in double precision, for choosing render and group origins.
+struct DBounds {
+    DVec3 lower{infinity}, upper{-infinity};
+    bool empty() const { return lower.x > upper.x; }
+    void expand(DVec3 p) {
+        lower = glm::min(lower, p);
+        upper = glm::max(upper, p);
+    }
+};
+
+/// Where coordinates of what `b` bounds are best measured from: 0 when it lies within 16 of its own sizes
+/// of the world origin (measuring from there loses at most 4 of float's 24 bits), else its centre rounded
+/// to a multiple of the smallest power of two at least as large as its extent, so that coordinates measured
+/// from it keep their precision however far away it lies, and round numbers stay exact.
+DVec3 working_origin(const DBounds& b) {
+    if (b.empty()) return DVec3(0.0);
+    DVec3 extent = b.upper - b.lower;
+    double size = std::fmax(extent.x, std::fmax(extent.y, extent.z));
+    DVec3 centre = 0.5 * (b.lower + b.upper);
+    double distance = std::fmax(std::fabs(centre.x), std::fmax(std::fabs(centre.y), std::fabs(centre.z)));
+    if (distance <= 16.0 * size || !(size > 0.0)) return DVec3(0.0);
+    double step = std::exp2(std::ceil(std::log2(size)));
+    return glm::round(centre / step) * step;
+}
+
+/// The bounds in a group's own space of one object's shape (planes have none).
+void expand_bounds(DBounds& b, const Shape& shape) {
+    std::visit(
+        [&](const auto& sh) {
+            using T = std::decay_t<decltype(sh)>;
+            if constexpr (std::is_same_v<T, SphereShape>) {
+                DVec3 r(std::fabs(sh.radius));
+                b.expand(sh.center - r);
+                b.expand(sh.center + r);
+                if (sh.center1) {
+                    b.expand(*sh.center1 - r);
+                    b.expand(*sh.center1 + r);
+                }
+            } else if constexpr (std::is_same_v<T, QuadShape>) {
+                DVec3 u(sh.u), v(sh.v);
+                for (DVec3 p : {sh.q, sh.q + u, sh.q + v, sh.q + u + v}) b.expand(p);
+            } else if constexpr (std::is_same_v<T, BoxShape>) {
+                b.expand(sh.min);
+                b.expand(sh.max);
+            }
+        },
+        shape);
+}
 
 class Compiler {
 public:
-    explicit Compiler(const Scene& scene) : m_scene(scene) {}
+    Compiler(const Scene& scene, const CompileOptions& options) : m_scene(scene), m_options(options) {}
 
     Result<CompiledScene> run() {
         const Scene& s = m_scene;
@@ -268,9 +319,9 @@ public:
         m_out.background = s.background;
         if (s.background.kind == Background::Kind::solid && !(finite(s.background.color) && min_component(s.background.color) >= 0.0f))
             return Error{"background: colour must be finite and non-negative"};
-        m_blas_of_group.assign(s.groups.size(), -1);
         m_visiting.assign(s.groups.size(), false);
-        if (!visit(0, Transform::identity(), 0)) return Error{m_error};
+        if (!collect(0, DTransform{}, 0)) return Error{m_error};
+        place_everything();
 
         std::vector<Aabb> instance_bounds;
         for (const InstancePrim& inst : m_out.instances) {
@@ -298,8 +349,10 @@ private:
     bool check_camera() {
         const CameraDesc& c = m_scene.camera;
         if (!finite(c.look_from) || !finite(c.look_at) || !finite(c.up)) return fail("camera: positions must be finite");
-        if (length_squared(c.look_from - c.look_at) == 0.0f) return fail("camera: look_from equals look_at");
-        if (length_squared(cross(c.up, c.look_from - c.look_at)) == 0.0f)
+        DVec3 view = c.look_from - c.look_at;
+        if (glm::dot(view, view) == 0.0) return fail("camera: look_from equals look_at");
+        DVec3 side = glm::cross(DVec3(c.up), view);
+        if (glm::dot(side, side) == 0.0)
             return fail("camera: up is parallel to the viewing direction");
         if (!(c.vfov > 0.0f && c.vfov < 180.0f)) return fail("camera: vfov must be in (0, 180) degrees");
         if (!(c.defocus_angle >= 0.0f && c.defocus_angle < 180.0f))
@@ -323,6 +376,8 @@ private:
                     break;
                 case TextureType::checker:
                     if (!(t.scale > 0.0f && finite(t.scale))) return fail(where + ": checker scale must be positive");
+                    if (!(desc.frame_scale > 0.0f && finite(desc.frame_scale)) || !finite(desc.frame_origin))
+                        return fail(where + ": frame_scale must be positive and frame_origin finite");
                     if (!finite(t.even) || !finite(t.odd)) return fail(where + ": checker colours must be finite");
                     break;
                 case TextureType::image: {
@@ -343,6 +398,8 @@ private:
                 }
                 case TextureType::noise: {
                     if (!(t.scale > 0.0f && finite(t.scale))) return fail(where + ": noise scale must be positive");
+                    if (!(desc.frame_scale > 0.0f && finite(desc.frame_scale)) || !finite(desc.frame_origin))
+                        return fail(where + ": frame_scale must be positive and frame_origin finite");
                     auto key = std::make_pair(desc.noise_seed, desc.noise_skip);
                     auto it = table_of_stream.find(key);
                     if (it == table_of_stream.end()) {
@@ -388,7 +445,7 @@ private:
                     if (!finite(shape.center) || (shape.center1 && !finite(*shape.center1)))
                         return fail(where + ": sphere centre must be finite");
                     if (!(shape.radius > 0.0f && finite(shape.radius))) return fail(where + ": sphere radius must be positive");
-                } else if constexpr (std::is_same_v<T, Quad>) {
+                } else if constexpr (std::is_same_v<T, QuadShape>) {
                     if (!finite(shape.q) || !finite(shape.u) || !finite(shape.v)) return fail(where + ": quad vectors must be finite");
                     if (length_squared(cross(shape.u, shape.v)) == 0.0f) return fail(where + ": quad is degenerate (u parallel to v)");
                     if (medium) return fail(where + ": a medium needs a closed convex boundary (sphere or box), not a quad");
@@ -410,49 +467,41 @@ private:
         blas.prims.push_back({type, object.material, index, object.density});
     }
 
-    /// Compiles one group's own objects into a BLAS (once per group) and places it; recurses into instances.
-    bool visit(uint32_t group_index, const Transform& world_from_group, int depth) {
+    /// Validates one group's objects (once per group) and its instances, and records where it is placed;
+    /// recurses into the instances.
+    bool collect(uint32_t group_index, const DTransform& world_from_group, int depth) {
         const Group& group = m_scene.groups[group_index];
         std::string group_where = "group '" + group.name + "'";
         if (m_visiting[group_index]) return fail(group_where + " instances itself");
         if (depth > 32) return fail(group_where + ": instances nest deeper than 32 levels");
         m_visiting[group_index] = true;
-
-        bool has_bounded = false;
-        for (size_t i = 0; i < group.objects.size(); ++i) {
-            const Object& object = group.objects[i];
-            std::string where = group_where + " object " + std::to_string(i);
-            if (!check_object(object, where)) return false;
-            if (const Plane* plane = std::get_if<Plane>(&object.shape)) {
-                PlanePrim p;
-                p.plane.point = world_from_group.point(plane->point);
-                p.plane.normal = safe_normalize(world_from_group.normal(plane->normal));
-                p.axis = plane_axis(p.plane);
-                Frame frame = Frame::from_normal(p.plane.normal);
-                p.tangent = frame.s;
-                p.bitangent = frame.t;
-                p.material = object.material;
-                p.group = group_index;
-                p.object = static_cast<uint32_t>(i);
-                m_out.planes.push_back(p);
-            } else {
-                has_bounded = true;
+        if (m_group_info.empty()) m_group_info.resize(m_scene.groups.size());
+        GroupInfo& info = m_group_info[group_index];
+        if (!info.checked) {
+            for (size_t i = 0; i < group.objects.size(); ++i) {
+                const Object& object = group.objects[i];
+                if (!check_object(object, group_where + " object " + std::to_string(i))) return false;
+                if (std::holds_alternative<PlaneShape>(object.shape)) {
+                    info.has_planes = true;
+                } else {
+                    info.has_bounded = true;
+                    expand_bounds(info.bounds, object.shape);
+                }
+                if (object.density > 0.0f) m_out.features.media = true;
             }
-            if (object.density > 0.0f) m_out.features.media = true;
+            info.origin = m_options.recentre ? working_origin(info.bounds) : DVec3(0.0);
+            // Boxes are kept in float relative to the group's origin: one too thin to survive that rounding is
+            // refused rather than rendered as something else.
+            for (size_t i = 0; i < group.objects.size(); ++i)
+                if (const auto* b = std::get_if<BoxShape>(&group.objects[i].shape)) {
+                    Vec3 lo = to_float(b->min - info.origin), hi = to_float(b->max - info.origin);
+                    if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z))
+                        return fail(group_where + " object " + std::to_string(i) +
+                                    ": box is too thin to be represented in single precision where it is");
+                }
+            info.checked = true;
         }
-
-        if (has_bounded) {
-            if (m_blas_of_group[group_index] < 0) {
-                m_blas_of_group[group_index] = static_cast<int>(m_out.blases.size());
-                m_out.blases.push_back(build_blas(group_index));
-            }
-            InstancePrim inst;
-            inst.world_from_object = world_from_group;
-            inst.object_from_world = world_from_group.inverse();
-            inst.blas = static_cast<uint32_t>(m_blas_of_group[group_index]);
-            inst.identity = world_from_group.is_identity();
-            m_out.instances.push_back(inst);
-        }
+        if (info.has_bounded || info.has_planes) m_placements.push_back({group_index, world_from_group});
 
         for (size_t i = 0; i < group.instances.size(); ++i) {
             const Instance& instance = group.instances[i];
@@ -460,37 +509,99 @@ private:
                 return fail(group_where + " instance " + std::to_string(i) + ": group index out of range");
             for (const TransformStep& step : instance.transform) {
                 bool ok = finite(step.vector) && finite(step.degrees);
-                if (step.kind == TransformStep::Kind::rotate) ok = ok && length_squared(step.vector) > 0.0f;
-                if (step.kind == TransformStep::Kind::scale) ok = ok && step.vector.x != 0.0f && step.vector.y != 0.0f && step.vector.z != 0.0f;
+                if (step.kind == TransformStep::Kind::rotate) ok = ok && length(step.vector) > 0.0;
+                if (step.kind == TransformStep::Kind::scale) ok = ok && step.vector.x != 0.0 && step.vector.y != 0.0 && step.vector.z != 0.0;
                 if (!ok) return fail(group_where + " instance " + std::to_string(i) + ": transform step is not finite or is singular");
             }
-            Transform child = then(make_transform(instance.transform), world_from_group);
-            if (!visit(instance.group, child, depth + 1)) return false;
+            DTransform child = then(make_transform(instance.transform), world_from_group);
+            if (!collect(instance.group, child, depth + 1)) return false;
         }
         m_visiting[group_index] = false;
         return true;
     }
 
-    Blas build_blas(uint32_t group_index) {
+    /// Chooses the render origin from the world bounds of every placement, then builds each group's BLAS
+    /// (once, around the group's own origin), its instances in render space and the planes.
+    void place_everything() {
+        DBounds world;
+        for (const Placement& pl : m_placements) {
+            const GroupInfo& info = m_group_info[pl.group];
+            if (info.has_bounded)
+                for (int c = 0; c < 8; ++c) {
+                    DVec3 corner((c & 1) ? info.bounds.upper.x : info.bounds.lower.x,
+                                 (c & 2) ? info.bounds.upper.y : info.bounds.lower.y,
+                                 (c & 4) ? info.bounds.upper.z : info.bounds.lower.z);
+                    world.expand(pl.world_from_group.point(corner));
+                }
+        }
+        // Planes are unbounded and take no part: a scene of planes alone renders about the world origin.
+        m_out.render_origin = m_options.recentre ? working_origin(world) : DVec3(0.0);
+        for (Texture& t : m_out.textures) {
+            size_t i = static_cast<size_t>(&t - m_out.textures.data());
+            const TextureDesc& desc = m_scene.textures[i];
+            t.frame_offset = to_float(m_out.render_origin - desc.frame_origin);
+            t.inv_frame_scale = 1.0f / desc.frame_scale;
+        }
+
+        std::vector<int> blas_of_group(m_scene.groups.size(), -1);
+        const DTransform render_from_world = DTransform::translate(-m_out.render_origin);
+        for (const Placement& pl : m_placements) {
+            const GroupInfo& info = m_group_info[pl.group];
+            const Group& group = m_scene.groups[pl.group];
+            DTransform render_from_group = then(pl.world_from_group, render_from_world);
+            for (size_t i = 0; i < group.objects.size(); ++i) {
+                const auto* plane = std::get_if<PlaneShape>(&group.objects[i].shape);
+                if (!plane) continue;
+                PlanePrim p;
+                p.plane.point = to_float(render_from_group.point(plane->point));
+                p.plane.normal = to_float(glm::normalize(render_from_group.normal(DVec3(plane->normal))));
+                p.axis = plane_axis(p.plane);
+                Frame frame = Frame::from_normal(p.plane.normal);
+                p.tangent = frame.s;
+                p.bitangent = frame.t;
+                p.material = group.objects[i].material;
+                p.group = pl.group;
+                p.object = static_cast<uint32_t>(i);
+                m_out.planes.push_back(p);
+            }
+            if (!info.has_bounded) continue;
+            if (blas_of_group[pl.group] < 0) {
+                blas_of_group[pl.group] = static_cast<int>(m_out.blases.size());
+                m_out.blases.push_back(build_blas(pl.group, info.origin));
+            }
+            DTransform render_from_object = then(DTransform::translate(info.origin), render_from_group);
+            InstancePrim inst;
+            inst.world_from_object = render_from_object.to_float();
+            inst.object_from_world = render_from_object.inverse().to_float();
+            inst.blas = static_cast<uint32_t>(blas_of_group[pl.group]);
+            inst.identity = inst.world_from_object.is_identity();
+            m_out.instances.push_back(inst);
+        }
+    }
+
+    /// One group's bounded objects as primitives in float coordinates relative to `origin`, under a BVH.
+    Blas build_blas(uint32_t group_index, DVec3 origin) {
         const Group& group = m_scene.groups[group_index];
         Blas blas;
         blas.group = group_index;
+        auto local = [&](DVec3 p) { return to_float(p - origin); };
         for (uint32_t object_index = 0; object_index < group.objects.size(); ++object_index) {
             const Object& object = group.objects[object_index];
             bool medium = object.density > 0.0f;
             if (const auto* s = std::get_if<SphereShape>(&object.shape)) {
-                Sphere sphere{s->center, s->center1 ? *s->center1 - s->center : Vec3(0.0f), s->radius};
+                Vec3 c = local(s->center);
+                Sphere sphere{c, s->center1 ? to_float(*s->center1 - s->center) : Vec3(0.0f), s->radius};
                 if (sphere.motion != Vec3(0.0f)) m_out.features.motion = true;
                 add_prim(blas, medium ? PrimType::medium_sphere : PrimType::sphere,
                          static_cast<uint32_t>(blas.spheres.size()), object);
                 blas.spheres.push_back(sphere);
-            } else if (const auto* q = std::get_if<Quad>(&object.shape)) {
+            } else if (const auto* q = std::get_if<QuadShape>(&object.shape)) {
                 add_prim(blas, PrimType::quad, static_cast<uint32_t>(blas.quads.size()), object);
-                blas.quads.push_back(QuadPrim::make(*q));
+                blas.quads.push_back(QuadPrim::make(Quad{local(q->q), q->u, q->v}));
             } else if (const auto* b = std::get_if<BoxShape>(&object.shape)) {
                 add_prim(blas, medium ? PrimType::medium_box : PrimType::box, static_cast<uint32_t>(blas.boxes.size()),
                          object);
-                blas.boxes.push_back(Aabb{b->min, b->max});
+                blas.boxes.push_back(Aabb{local(b->min), local(b->max)});
             }
             blas.prim_object.resize(blas.prims.size(), object_index);
         }
@@ -501,16 +612,30 @@ private:
         return blas;
     }
 
+    struct GroupInfo {
+        bool checked = false, has_bounded = false, has_planes = false;
+        DBounds bounds;  ///< of the bounded objects, in the group's space
+        DVec3 origin{0.0};  ///< what its BLAS's coordinates are measured from
+    };
+    struct Placement {
+        uint32_t group;
+        DTransform world_from_group;
+    };
+
     const Scene& m_scene;
+    CompileOptions m_options;
     CompiledScene m_out;
     std::string m_error;
-    std::vector<int> m_blas_of_group;
     std::vector<bool> m_visiting;
+    std::vector<GroupInfo> m_group_info;
+    std::vector<Placement> m_placements;
     float m_time0 = 0.0f, m_time1 = 1.0f;
 };
 
 }  // namespace
 
-Result<CompiledScene> compile_scene(const Scene& scene) { return Compiler(scene).run(); }
+Result<CompiledScene> compile_scene(const Scene& scene, const CompileOptions& options) {
+    return Compiler(scene, options).run();
+}
 
 }  // namespace glint

@@ -48,7 +48,7 @@ struct InstancePrim {
 };
 
 struct PlanePrim {
-    Plane plane;  ///< world space, unit normal
+    Plane plane;  ///< render space, unit normal
     int axis = -1;  ///< the axis the normal lies along, or -1 (plane_axis)
     Vec3 tangent, bitangent;  ///< unit, spanning the plane; texture uv are coordinates along them
     uint32_t material = 0;
@@ -90,8 +90,14 @@ struct ObjectRef {
     bool operator==(const ObjectRef&) const = default;
 };
 
+/// Everything is in render space: world space translated by -render_origin, chosen by compile_scene() near
+/// the middle of the scene's bounded objects so that float coordinates keep their precision however far
+/// from the world origin the scene lies (pbrt-v4 renders in a camera-centred space for the same reason).
+/// It is exactly 0, and render space is world space, for any scene within 16 of its sizes of the origin.
+/// Each BLAS likewise holds its group's objects relative to the group's own origin, 0 by the same rule.
 class CompiledScene {
 public:
+    DVec3 render_origin{0.0};  ///< world position of render space's origin
     std::vector<Blas> blases;
     std::vector<InstancePrim> instances;
     Bvh tlas;
@@ -130,7 +136,13 @@ public:
 /// Validates a scene description and builds its render-side form. Fails with a message naming the object
 /// and the problem (bad index, non-finite or degenerate shape, medium with an open boundary, ...). A texture
 /// file that cannot be read is not an error: it is replaced by a magenta checker and a warning.
-Result<CompiledScene> compile_scene(const Scene& scene);
+struct CompileOptions {
+    /// Move far-away content near the origin of render space (render_origin, group origins). Off, render
+    /// space is world space and every group keeps its own coordinates: for tests of the intersection code
+    /// at large coordinates.
+    bool recentre = true;
+};
+Result<CompiledScene> compile_scene(const Scene& scene, const CompileOptions& options = {});
 
 /// Bounds of the primitive (object space) over shutter times [time0, time1].
 Aabb primitive_bounds(const Blas& blas, const Primitive& prim, float time0, float time1);

@@ -2,13 +2,13 @@
 
 namespace glint {
 
-Transform make_transform(const std::vector<TransformStep>& steps) {
-    Transform t = Transform::identity();
+DTransform make_transform(const std::vector<TransformStep>& steps) {
+    DTransform t;
     for (const TransformStep& step : steps) {
         switch (step.kind) {
-            case TransformStep::Kind::translate: t = then(t, Transform::translate(step.vector)); break;
-            case TransformStep::Kind::rotate: t = then(t, Transform::rotate(step.vector, step.degrees)); break;
-            case TransformStep::Kind::scale: t = then(t, Transform::scale(step.vector)); break;
+            case TransformStep::Kind::translate: t = then(t, DTransform::translate(step.vector)); break;
+            case TransformStep::Kind::rotate: t = then(t, DTransform::rotate(step.vector, step.degrees)); break;
+            case TransformStep::Kind::scale: t = then(t, DTransform::scale(step.vector)); break;
         }
     }
     return t;

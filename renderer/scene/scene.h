@@ -16,20 +16,35 @@
 
 namespace glint {
 
+// Positions (points) are double precision; sizes, directions and edge vectors are float, whose relative
+// precision does not depend on where the shape is.
+
 /// A sphere; with `center1` it moves linearly from `center` at time 0 to `center1` at time 1.
 struct SphereShape {
-    Vec3 center{0.0f};
+    DVec3 center{0.0};
     float radius = 1.0f;
-    std::optional<Vec3> center1;
+    std::optional<DVec3> center1;
 };
 
-/// The axis-aligned box [min, max]; as a surface it is six quads with outward normals.
+/// The parallelogram q + a u + b v, a and b in [0, 1]; its normal is along cross(u, v).
+struct QuadShape {
+    DVec3 q{0.0};
+    Vec3 u{1.0f, 0.0f, 0.0f}, v{0.0f, 1.0f, 0.0f};
+};
+
+/// The axis-aligned box [min, max]: a closed surface with outward normals.
 struct BoxShape {
-    Vec3 min{0.0f};
-    Vec3 max{1.0f};
+    DVec3 min{0.0};
+    DVec3 max{1.0};
 };
 
-using Shape = std::variant<SphereShape, Quad, BoxShape, Plane>;
+/// The infinite plane through `point` with normal `normal` (any non-zero length).
+struct PlaneShape {
+    DVec3 point{0.0};
+    Vec3 normal{0.0f, 1.0f, 0.0f};
+};
+
+using Shape = std::variant<SphereShape, QuadShape, BoxShape, PlaneShape>;
 
 /// One shape with one material. With density > 0 the object is a constant-density medium bounded by the
 /// shape (which must then be a closed convex one: a sphere or a box), scattering with `material`.
@@ -43,11 +58,12 @@ struct Object {
 struct TransformStep {
     enum class Kind : uint8_t { translate, rotate, scale };
     Kind kind = Kind::translate;
-    Vec3 vector{0.0f};  ///< translate: offset; rotate: axis; scale: factors
-    float degrees = 0.0f;  ///< rotate: angle, right-handed about the axis
+    DVec3 vector{0.0};  ///< translate: offset; rotate: axis; scale: factors
+    double degrees = 0.0;  ///< rotate: angle, right-handed about the axis
 };
 
-Transform make_transform(const std::vector<TransformStep>& steps);
+/// The steps composed in order, in double precision.
+DTransform make_transform(const std::vector<TransformStep>& steps);
 
 /// A group placed in its parent with a transform (world_from_group = the steps applied in order).
 struct Instance {
@@ -63,12 +79,16 @@ struct Group {
 
 /// A texture as described: its parameters, plus the file an image texture reads and the random stream a
 /// noise texture's Perlin table is drawn from (the books' glibc stream: srand(seed), `skip` draws discarded).
+/// Solid textures (checker, noise) are functions of position in their own frame: the world point p is
+/// taken as (p - frame_origin) / frame_scale, so a pattern can be moved and sized with what it covers.
 struct TextureDesc {
     std::string name;
     Texture params;
     std::string image_path;
     uint32_t noise_seed = 1;
     uint32_t noise_skip = 0;
+    DVec3 frame_origin{0.0};
+    float frame_scale = 1.0f;  ///< > 0
 };
 
 struct MaterialDesc {

@@ -86,6 +86,18 @@ public:
     std::string string_or(const json& obj, const std::string& path, const char* key, const std::string& fallback) const {
         return obj.contains(key) ? string(obj, path, key) : fallback;
     }
+    /// A number kept in double precision (positions, translations, angles).
+    double dnumber(const json& j, const std::string& path) const {
+        if (!j.is_number()) fail(path, "expected a number");
+        return j.get<double>();
+    }
+    DVec3 dvec3(const json& j, const std::string& path) const {
+        if (!j.is_array() || j.size() != 3) fail(path, "expected an array of 3 numbers");
+        return DVec3(dnumber(j[0], path + "[0]"), dnumber(j[1], path + "[1]"), dnumber(j[2], path + "[2]"));
+    }
+    DVec3 dvec3(const json& obj, const std::string& path, const char* key) const {
+        return dvec3(field(obj, path, key), path + "." + key);
+    }
     Vec3 vec3(const json& j, const std::string& path) const {
         if (!j.is_array() || j.size() != 3) fail(path, "expected an array of 3 numbers");
         return Vec3(number(j[0], path + "[0]"), number(j[1], path + "[1]"), number(j[2], path + "[2]"));
@@ -192,8 +204,8 @@ private:
     void read_camera(const json& j, CameraDesc& c) {
         m_r.expect_object(j, "camera");
         m_r.allow_only(j, "camera", {"look_from", "look_at", "up", "vfov", "defocus_angle", "focus_distance", "shutter"});
-        c.look_from = m_r.vec3(j, "camera", "look_from");
-        c.look_at = m_r.vec3(j, "camera", "look_at");
+        c.look_from = m_r.dvec3(j, "camera", "look_from");
+        c.look_at = m_r.dvec3(j, "camera", "look_at");
         c.up = m_r.vec3_or(j, "camera", "up", c.up);
         c.vfov = m_r.number(j, "camera", "vfov");
         c.defocus_angle = m_r.number_or(j, "camera", "defocus_angle", 0.0f);
@@ -231,7 +243,7 @@ private:
             t.params.type = TextureType::solid;
             t.params.color = m_r.vec3(j, path, "color");
         } else if (type == "checker") {
-            m_r.allow_only(j, path, {"name", "type", "scale", "even", "odd"});
+            m_r.allow_only(j, path, {"name", "type", "scale", "even", "odd", "frame_origin", "frame_scale"});
             t.params.type = TextureType::checker;
             t.params.scale = m_r.number(j, path, "scale");
             t.params.even = m_r.vec3(j, path, "even");
@@ -242,7 +254,7 @@ private:
             t.image_path = m_r.string(j, path, "file");
             if (!t.image_path.empty() && t.image_path[0] != '/' && !m_base_dir.empty()) t.image_path = m_base_dir + "/" + t.image_path;
         } else if (type == "noise") {
-            m_r.allow_only(j, path, {"name", "type", "scale", "seed", "skip"});
+            m_r.allow_only(j, path, {"name", "type", "scale", "seed", "skip", "frame_origin", "frame_scale"});
             t.params.type = TextureType::noise;
             t.params.scale = m_r.number(j, path, "scale");
             t.noise_seed = m_r.unsigned_or(j, path, "seed", 1);
@@ -250,6 +262,8 @@ private:
         } else {
             m_r.fail(path + ".type", "unknown texture type '" + type + "' (known: solid, checker, image, noise)");
         }
+        if (j.contains("frame_origin")) t.frame_origin = m_r.dvec3(j, path, "frame_origin");
+        t.frame_scale = m_r.number_or(j, path, "frame_scale", 1.0f);
         if (!t.name.empty() && m_textures.contains(t.name)) m_r.fail(path + ".name", "duplicate texture name '" + t.name + "'");
         m_textures.add(t.name, s.add_texture(t));
     }
@@ -312,19 +326,19 @@ private:
         if (type == "sphere") {
             m_r.allow_only(j, path, {"type", "material", "density", "center", "radius", "center1"});
             SphereShape sphere;
-            sphere.center = m_r.vec3(j, path, "center");
+            sphere.center = m_r.dvec3(j, path, "center");
             sphere.radius = m_r.number(j, path, "radius");
-            if (j.contains("center1")) sphere.center1 = m_r.vec3(j, path, "center1");
+            if (j.contains("center1")) sphere.center1 = m_r.dvec3(j, path, "center1");
             o.shape = sphere;
         } else if (type == "quad") {
             m_r.allow_only(j, path, {"type", "material", "density", "q", "u", "v"});
-            o.shape = Quad{m_r.vec3(j, path, "q"), m_r.vec3(j, path, "u"), m_r.vec3(j, path, "v")};
+            o.shape = QuadShape{m_r.dvec3(j, path, "q"), m_r.vec3(j, path, "u"), m_r.vec3(j, path, "v")};
         } else if (type == "box") {
             m_r.allow_only(j, path, {"type", "material", "density", "min", "max"});
-            o.shape = BoxShape{m_r.vec3(j, path, "min"), m_r.vec3(j, path, "max")};
+            o.shape = BoxShape{m_r.dvec3(j, path, "min"), m_r.dvec3(j, path, "max")};
         } else if (type == "plane") {
             m_r.allow_only(j, path, {"type", "material", "density", "point", "normal"});
-            o.shape = Plane{m_r.vec3(j, path, "point"), m_r.vec3(j, path, "normal")};
+            o.shape = PlaneShape{m_r.dvec3(j, path, "point"), m_r.vec3(j, path, "normal")};
         } else {
             m_r.fail(path + ".type", "unknown object type '" + type + "' (known: sphere, quad, box, plane)");
         }
@@ -341,22 +355,22 @@ private:
             TransformStep t;
             if (step.contains("translate")) {
                 t.kind = TransformStep::Kind::translate;
-                t.vector = m_r.vec3(step, p, "translate");
+                t.vector = m_r.dvec3(step, p, "translate");
             } else if (step.contains("rotate_y")) {
                 t.kind = TransformStep::Kind::rotate;
-                t.vector = Vec3(0, 1, 0);
-                t.degrees = m_r.number(step, p, "rotate_y");
+                t.vector = DVec3(0, 1, 0);
+                t.degrees = m_r.dnumber(m_r.field(step, p, "rotate_y"), p + ".rotate_y");
             } else if (step.contains("rotate")) {
                 const json& r = step["rotate"];
                 m_r.expect_object(r, p + ".rotate");
                 m_r.allow_only(r, p + ".rotate", {"axis", "degrees"});
                 t.kind = TransformStep::Kind::rotate;
-                t.vector = m_r.vec3(r, p + ".rotate", "axis");
-                t.degrees = m_r.number(r, p + ".rotate", "degrees");
+                t.vector = m_r.dvec3(r, p + ".rotate", "axis");
+                t.degrees = m_r.dnumber(m_r.field(r, p + ".rotate", "degrees"), p + ".rotate.degrees");
             } else if (step.contains("scale")) {
                 t.kind = TransformStep::Kind::scale;
                 const json& sc = step["scale"];
-                t.vector = sc.is_number() ? Vec3(m_r.number(sc, p + ".scale")) : m_r.vec3(sc, p + ".scale");
+                t.vector = sc.is_number() ? DVec3(m_r.dnumber(sc, p + ".scale")) : m_r.dvec3(sc, p + ".scale");
             } else {
                 m_r.fail(p, "unknown transform step '" + step.begin().key() + "' (known: translate, rotate_y, rotate, scale)");
             }
@@ -405,6 +419,8 @@ ojson num(float f) {
 }
 
 ojson to_json(Vec3 v) { return ojson::array({num(v.x), num(v.y), num(v.z)}); }
+/// Doubles are written as the shortest decimal that reads back to the same double.
+ojson to_json(DVec3 v) { return ojson::array({v.x, v.y, v.z}); }
 
 /// Pretty-prints with one tab per level, keeping arrays of numbers on one line.
 void write_pretty(const ojson& j, std::string& out, int depth) {
@@ -448,7 +464,7 @@ ojson shape_json(const Object& o, const ojson& material_ref) {
                 j["center"] = to_json(shape.center);
                 j["radius"] = num(shape.radius);
                 if (shape.center1) j["center1"] = to_json(*shape.center1);
-            } else if constexpr (std::is_same_v<T, Quad>) {
+            } else if constexpr (std::is_same_v<T, QuadShape>) {
                 j["type"] = "quad";
                 j["q"] = to_json(shape.q);
                 j["u"] = to_json(shape.u);
@@ -469,16 +485,22 @@ ojson shape_json(const Object& o, const ojson& material_ref) {
     return j;
 }
 
+/// A solid texture's frame, written only when it is not the default.
+void frame_json(const TextureDesc& t, ojson& j) {
+    if (t.frame_origin != DVec3(0.0)) j["frame_origin"] = to_json(t.frame_origin);
+    if (t.frame_scale != 1.0f) j["frame_scale"] = num(t.frame_scale);
+}
+
 ojson transform_json(const std::vector<TransformStep>& steps) {
     ojson list = ojson::array();
     for (const TransformStep& t : steps) {
         switch (t.kind) {
             case TransformStep::Kind::translate: list.push_back({{"translate", to_json(t.vector)}}); break;
             case TransformStep::Kind::rotate:
-                if (t.vector == Vec3(0, 1, 0))
-                    list.push_back({{"rotate_y", num(t.degrees)}});
+                if (t.vector == DVec3(0, 1, 0))
+                    list.push_back({{"rotate_y", t.degrees}});
                 else
-                    list.push_back({{"rotate", {{"axis", to_json(t.vector)}, {"degrees", num(t.degrees)}}}});
+                    list.push_back({{"rotate", {{"axis", to_json(t.vector)}, {"degrees", t.degrees}}}});
                 break;
             case TransformStep::Kind::scale: list.push_back({{"scale", to_json(t.vector)}}); break;
         }
@@ -572,6 +594,7 @@ std::string scene_to_json(const Scene& s) {
                 j["scale"] = num(t.params.scale);
                 j["even"] = to_json(t.params.even);
                 j["odd"] = to_json(t.params.odd);
+                frame_json(t, j);
                 break;
             case TextureType::image: j["type"] = "image"; j["file"] = t.image_path; break;
             case TextureType::noise:
@@ -579,6 +602,7 @@ std::string scene_to_json(const Scene& s) {
                 j["scale"] = num(t.params.scale);
                 j["seed"] = t.noise_seed;
                 j["skip"] = t.noise_skip;
+                frame_json(t, j);
                 break;
         }
         textures.push_back(j);

@@ -22,7 +22,7 @@ void BM_RenderPass(benchmark::State& bench) {
     settings.width = 96;
     settings.height = 54;
     settings.max_depth = scene.defaults.max_depth;
-    Camera camera = make_camera(scene.camera, settings.width, settings.height);
+    Camera camera = make_camera(scene.camera, settings.width, settings.height, compiled.render_origin);
     RenderState state = make_render_state(settings);
     ThreadPool pool(1);
     for (auto _ : bench) {
