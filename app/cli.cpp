@@ -2,6 +2,7 @@
 
 #include "film/image_io.h"
 #include "render/render.h"
+#include "render/stress.h"
 #include "scene/builtin_scenes.h"
 #include "sceneio/scene_json.h"
 #include "sceneio/scene_source.h"
@@ -116,6 +117,87 @@ int run_export(const ExportOptions& o) {
     if (Status s = save_scene_json(*scene, o.out); !s) return usage_error(s.error());
     std::fprintf(stderr, "glint: wrote %s\n", o.out.c_str());
     return exit_ok;
+}
+
+int run_stress(const StressOptions& o) {
+    for (double v : o.scales)
+        if (!(v > 0.0 && std::isfinite(v))) return usage_error("--scales: every scale must be positive and finite, got " + std::to_string(v));
+    for (double v : o.offsets)
+        if (!std::isfinite(v)) return usage_error("--offsets: every offset must be finite");
+    if (o.scales.empty() || o.offsets.empty()) return usage_error("--scales and --offsets need at least one value each");
+    if (o.width <= 0) return usage_error("--width must be a positive integer, got " + std::to_string(o.width));
+    if (o.spp < 2) return usage_error("--spp must be at least 2 (the comparison needs each pixel's variance), got " + std::to_string(o.spp));
+    for (auto [name, value] : {std::pair{"--depth", o.depth}, {"--threads", o.threads}})
+        if (value && *value <= 0) return usage_error(std::string(name) + " must be a positive integer, got " + std::to_string(*value));
+    Result<Scene> scene = load_scene_source(o.scene);
+    if (!scene) return usage_error(scene.error());
+    if (!o.json.empty())
+        if (Status s = check_writable(o.json); !s) return usage_error(s.error());
+
+    StressSettings settings;
+    settings.scales = o.scales;
+    settings.offsets = o.offsets;
+    settings.width = o.width;
+    settings.samples_per_pixel = o.spp;
+    settings.max_depth = o.depth.value_or(0);
+    settings.threads = o.threads.value_or(0);
+    settings.seed = o.seed;
+
+    std::printf("%10s %10s | %9s %7s | %9s %7s %7s | %8s %6s %12s | %7s %8s %9s | %s\n", "scale", "offset", "mean", "sigma",
+                "block", "sigma", "limit", "time s", "ratio", "rays", "dropped", "negative", "self-hits", "verdict");
+    double reference_seconds = 0.0;
+    auto print_row = [&](const StressRow& r) {
+        if (!r.compiled) {
+            std::printf("%10.3g %10.3g | does not compile: %s | FAIL\n", r.scale, r.offset, r.error.c_str());
+            return;
+        }
+        bool reference = reference_seconds == 0.0;
+        if (reference) reference_seconds = std::max(r.seconds, 1e-9);
+        const FilmComparison& c = r.comparison;
+        char limit[16] = "      -";
+        if (!reference) std::snprintf(limit, sizeof limit, "%7.2f", r.block_threshold);
+        std::printf("%10.3g %10.3g | %+8.3f%% %+7.2f | %+8.2f%% %+7.2f %s | %8.3f %6.3f %12llu | %7llu %8llu %9llu | %s\n",
+                    r.scale, r.offset, 100.0 * c.mean_relative, c.mean_z, 100.0 * c.worst_block_relative, c.worst_block_z,
+                    limit, r.seconds, r.seconds / reference_seconds, static_cast<unsigned long long>(r.rays),
+                    static_cast<unsigned long long>(r.dropped), static_cast<unsigned long long>(r.negative),
+                    static_cast<unsigned long long>(r.self_hits), reference ? "reference" : (r.pass ? "ok" : "FAIL"));
+        std::fflush(stdout);
+    };
+    Result<StressReport> report = run_stress(*scene, settings, print_row);
+    if (!report) return usage_error((ends_with(o.scene, ".json") ? "" : "scene '" + o.scene + "': ") + report.error());
+    std::printf("%dx%d, %d spp, depth %d, blocks of %d px; mean within %.0f sigma, worst block within the limit "
+                "(Sidak, 4-sigma rate): %s\n",
+                report->width, report->height, report->samples_per_pixel, report->max_depth, report->block,
+                settings.mean_sigmas, report->pass() ? "every variant matches the unit scene" : "SOME VARIANTS DIFFER");
+
+    if (!o.json.empty()) {
+        std::string out = "[\n";
+        char line[1024];
+        for (size_t i = 0; i < report->rows.size(); ++i) {
+            const StressRow& r = report->rows[i];
+            const FilmComparison& c = r.comparison;
+            std::snprintf(line, sizeof line,
+                          "  {\"scene\": \"%s\", \"scale\": %.17g, \"offset\": %.17g, \"compiled\": %s, \"width\": %d, "
+                          "\"height\": %d, \"spp\": %d, \"mean_relative\": %.9g, \"mean_sigma\": %.6g, "
+                          "\"worst_block_relative\": %.9g, \"worst_block_sigma\": %.6g, \"block_limit\": %.6g, "
+                          "\"seconds\": %.6g, \"reference_seconds\": %.6g, \"rays\": %llu, \"reference_rays\": %llu, "
+                          "\"dropped\": %llu, \"negative\": %llu, \"self_hits\": %llu, \"pass\": %s}%s\n",
+                          scene->name.c_str(), r.scale, r.offset, r.compiled ? "true" : "false", report->width,
+                          report->height, report->samples_per_pixel, c.mean_relative, c.mean_z, c.worst_block_relative,
+                          c.worst_block_z, r.block_threshold, r.seconds, report->reference_seconds,
+                          static_cast<unsigned long long>(r.rays), static_cast<unsigned long long>(report->reference_rays),
+                          static_cast<unsigned long long>(r.dropped), static_cast<unsigned long long>(r.negative),
+                          static_cast<unsigned long long>(r.self_hits), r.pass ? "true" : "false",
+                          i + 1 < report->rows.size() ? "," : "");
+            out += line;
+        }
+        out += "]\n";
+        if (Status s = write_file_atomic(o.json, std::vector<uint8_t>(out.begin(), out.end())); !s) {
+            std::fprintf(stderr, "glint: error: %s\n", s.error().c_str());
+            return exit_failure;
+        }
+    }
+    return report->pass() ? exit_ok : exit_failure;
 }
 
 }  // namespace glint::app

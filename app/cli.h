@@ -1,10 +1,11 @@
 #pragma once
-// The headless command line: `glint scenes`, `glint render`, `glint export`. Each returns the process exit
+// The headless command line: `glint scenes`, `glint render`, `glint export`, `glint stress`. Each returns the process exit
 // status: 0 on success, 2 on bad input (one clear line on stderr), 1 on a failure while working.
 
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace glint::app {
 
@@ -24,8 +25,21 @@ struct ExportOptions {
     std::string out;
 };
 
+struct StressOptions {
+    std::string scene;
+    std::vector<double> scales{1e-4, 1e-2, 1.0, 1e2, 1e4};
+    std::vector<double> offsets{0.0, 1e3, 1e6};
+    int width = 200;
+    int spp = 64;
+    std::optional<int> depth, threads;
+    uint64_t seed = 0;
+    std::string json;  ///< when not empty, also write the rows here
+};
+
 int run_scenes();
 int run_render(const RenderOptions& options);
 int run_export(const ExportOptions& options);
+/// Exit status 1 when any variant differs from the unit scene beyond its noise.
+int run_stress(const StressOptions& options);
 
 }  // namespace glint::app

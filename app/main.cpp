@@ -53,6 +53,23 @@ int main(int argc, char** argv) {
     export_cmd->add_option("--scene", exp.scene, "Built-in scene name or a .json scene file")->required();
     export_cmd->add_option("--out", exp.out, "Output .json file")->required();
 
+    StressOptions stress;
+    CLI::App* stress_cmd = app.add_subcommand(
+        "stress", "Render a scene at many scales and distances from the origin and compare each with the unit one");
+    stress_cmd->add_option("--scene", stress.scene, "Built-in scene name or a .json scene file")->required();
+    stress_cmd->add_option("--scales", stress.scales, "Comma-separated scale factors (default 1e-4,1e-2,1,1e2,1e4)")
+        ->delimiter(',');
+    stress_cmd->add_option("--offsets", stress.offsets,
+                           "Comma-separated offsets v: the scene moves by v (1, -2, 3) (default 0,1e3,1e6)")
+        ->delimiter(',');
+    stress_cmd->add_option("--width", stress.width, "Image width (default 200; the height follows the scene's aspect)");
+    stress_cmd->add_option("--spp", stress.spp, "Samples per pixel, at least 2 (default 64)");
+    stress_cmd->add_option("--depth", stress.depth, "Maximum path segments (default: the scene's)");
+    stress_cmd->add_option("--seed", stress.seed, "Seed of the unit render; variant k uses seed + k (default 0)")
+        ->check(non_negative_integer);
+    stress_cmd->add_option("--threads", stress.threads, "Render threads (default: all hardware threads)");
+    stress_cmd->add_option("--json", stress.json, "Also write the rows to this JSON file");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -67,6 +84,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("scenes")) return run_scenes();
     if (app.got_subcommand(render_cmd)) return run_render(render);
     if (app.got_subcommand(export_cmd)) return run_export(exp);
+    if (app.got_subcommand(stress_cmd)) return run_stress(stress);
 
     std::smatch m;
     if (!std::regex_match(view_size, m, std::regex("([0-9]{1,5})x([0-9]{1,5})")) || std::stoi(m[1]) <= 0 || std::stoi(m[2]) <= 0) {

@@ -3,16 +3,19 @@ add_library(glint_renderer STATIC
   accel/bvh.cpp
   camera/camera.cpp
   film/film.cpp
+  film/film_compare.cpp
   film/image_io.cpp
   integrator/path_tracer.cpp
   material/material.cpp
   math/glibc_random.cpp
   math/transform.cpp
   render/render.cpp
+  render/stress.cpp
   render/thread_pool.cpp
   scene/builtin_scenes.cpp
   scene/compiled_scene.cpp
   scene/scene.cpp
+  scene/scene_transform.cpp
   sceneio/scene_json.cpp
   sceneio/scene_source.cpp
   texture/image.cpp

@@ -14,6 +14,7 @@ set(glint_test_sources
   test_robustness.cpp
   test_scene_json.cpp
   test_scenes.cpp
+  test_stress.cpp
   test_textures.cpp
   test_viewer_core.cpp
 )

@@ -1,5 +1,7 @@
 #include "test_util.h"
 
+#include "chi_square.h"
+
 #include "camera/camera.h"
 
 using namespace glint;
@@ -56,4 +58,35 @@ TEST(Camera, ShutterMapsTimeSamples) {
     Camera cam = make_camera(d, 8, 8);
     EXPECT_FLOAT_EQ(generate_ray(cam, Vec2(4), Vec2(0.5f), 0.0f).time, 0.25f);
     EXPECT_FLOAT_EQ(generate_ray(cam, Vec2(4), Vec2(0.5f), 0.5f).time, 0.5f);
+}
+
+namespace {
+
+/// Chi-square of lens samples against the uniform disk: in (r^2, phi) every one of 10 x 16 cells has
+/// equal area, so equal probability.
+test::ChiSquare lens_chi_square(Vec2 (*sample_disk)(Vec2), uint64_t seed) {
+    Rng rng(seed, 5);
+    auto cell = [&] {
+        Vec2 d = sample_disk(Vec2(rng.next_float(), rng.next_float()));
+        return std::pair{static_cast<double>(dot(d, d)), (std::atan2(d.y, d.x) + pi) / (2.0 * pi)};
+    };
+    return test::chi_square_grid(cell, [](int, int) { return 1.0 / 160.0; }, 10, 16, 200000);
+}
+
+/// A wrong lens: radius uniform instead of its square, which crowds the centre.
+Vec2 crowded_disk(Vec2 u) {
+    float phi = 2.0f * pi * u.y;
+    return u.x * Vec2(std::cos(phi), std::sin(phi));
+}
+
+}  // namespace
+
+TEST(Camera, LensSamplesPassChiSquareAgainstTheUniformDisk) {
+    test::ChiSquare c = lens_chi_square(sample_uniform_disk, 31);
+    EXPECT_LT(c.statistic, test::chi_square_critical(c.dof)) << "dof " << c.dof;
+}
+
+TEST(Camera, LensChiSquareCatchesACrowdedCentre) {
+    test::ChiSquare c = lens_chi_square(crowded_disk, 32);
+    EXPECT_GT(c.statistic, test::chi_square_critical(c.dof));
 }

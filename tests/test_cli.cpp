@@ -188,3 +188,26 @@ TEST(Cli, RendersTheExampleSceneFileOfTheDocs) {
     EXPECT_NE(r.err.find("48x27"), std::string::npos) << r.err;
     EXPECT_TRUE(exists(out));
 }
+
+TEST(Cli, StressPrintsATableWritesJsonAndChecksItsInput) {
+    std::string json = temp_path("stress.json");
+    std::remove(json.c_str());
+    GlintRun r = run_glint("stress --scene cornell-box --width 24 --spp 4 --scales 1e-3,1 --offsets 0,1e6 --json " + json);
+    ASSERT_EQ(r.status, 0) << r.out << r.err;
+    EXPECT_NE(r.out.find("reference"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("every variant matches the unit scene"), std::string::npos) << r.out;
+    EXPECT_EQ(line_count(r.out), 1 + 1 + 4 + 1) << r.out;  // header, reference, 2 x 2 variants, summary
+    std::ifstream f(json);
+    std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("\"scale\": 0.001"), std::string::npos) << text;
+    EXPECT_NE(text.find("\"self_hits\": 0"), std::string::npos) << text;
+
+    std::string out = temp_path("stress-bad.json");
+    expect_usage_error("stress --scene cornell-box --scales 0,1 --json " + out, "--scales", out);
+    expect_usage_error("stress --scene cornell-box --scales nan --json " + out, "--scales", out);
+    expect_usage_error("stress --scene cornell-box --offsets inf --json " + out, "--offsets", out);
+    expect_usage_error("stress --scene cornell-box --spp 1 --json " + out, "--spp must be at least 2", out);
+    expect_usage_error("stress --scene cornell-box --width -3 --json " + out, "--width", out);
+    expect_usage_error("stress --scene nosuch --json " + out, "unknown scene 'nosuch'", out);
+    expect_usage_error("stress --scene cornell-box --json /nonexistent/dir/s.json", "/nonexistent/dir/s.json", out);
+}

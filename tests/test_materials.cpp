@@ -1,5 +1,7 @@
 #include "test_util.h"
 
+#include "chi_square.h"
+
 #include "material/material.h"
 #include "math/sampling.h"
 
@@ -117,44 +119,25 @@ TEST(Material, IsotropicScattersUniformly) {
 
 namespace {
 
-/// Pearson's chi-square of scattered directions against a pdf given as its integral over (cos theta, phi)
-/// bins about +z; returns the statistic, with `dof` set to the number of bins used minus one.
+/// Pearson's chi-square of scattered directions against a pdf isotropic in phi about +z, given by its mass
+/// between two values of cos theta; 10 x 20 cells over (cos theta, phi).
 template <class Sample, class BinProbability>
 double chi_square(Sample sample, BinProbability probability, int samples, int* dof) {
     constexpr int mu_bins = 10, phi_bins = 20;
-    std::vector<double> observed(mu_bins * phi_bins, 0.0);
-    for (int i = 0; i < samples; ++i) {
+    auto cell = [&] {
         Vec3 d = sample();
         double mu = std::clamp(static_cast<double>(d.z), -1.0, 1.0);
-        double phi = std::atan2(d.y, d.x) + pi;
-        int a = std::min(static_cast<int>((mu + 1.0) / 2.0 * mu_bins), mu_bins - 1);
-        int b = std::min(static_cast<int>(phi / (2.0 * pi) * phi_bins), phi_bins - 1);
-        observed[a * phi_bins + b] += 1.0;
-    }
-    double chi2 = 0.0;
-    int used = 0;
-    for (int a = 0; a < mu_bins; ++a)
-        for (int b = 0; b < phi_bins; ++b) {
-            double mu0 = -1.0 + 2.0 * a / mu_bins, mu1 = -1.0 + 2.0 * (a + 1) / mu_bins;
-            double expected = samples * probability(mu0, mu1) / phi_bins;  // both pdfs below are isotropic in phi
-            double o = observed[a * phi_bins + b];
-            if (expected < 5.0) {
-                EXPECT_EQ(o, 0.0) << "samples where the pdf is zero, bin " << a << "," << b;
-                continue;
-            }
-            chi2 += (o - expected) * (o - expected) / expected;
-            ++used;
-        }
-    *dof = used - 1;
-    return chi2;
+        return std::pair{(mu + 1.0) / 2.0, (std::atan2(d.y, d.x) + pi) / (2.0 * pi)};
+    };
+    auto mass = [&](int a, int) {
+        return probability(-1.0 + 2.0 * a / mu_bins, -1.0 + 2.0 * (a + 1) / mu_bins) / phi_bins;
+    };
+    test::ChiSquare c = test::chi_square_grid(cell, mass, mu_bins, phi_bins, samples);
+    *dof = c.dof;
+    return c.statistic;
 }
 
-/// Upper critical value of chi-square at significance 1e-4 (Wilson-Hilferty approximation).
-double chi_square_critical(int dof) {
-    const double z = 3.719;  // standard normal quantile at 1 - 1e-4
-    double k = dof, h = 2.0 / (9.0 * k);
-    return k * std::pow(1.0 - h + z * std::sqrt(h), 3.0);
-}
+using test::chi_square_critical;
 
 /// A sampler of the directions a material scatters a ray arriving straight down onto up_facing().
 auto scattered_directions(Material m, Rng& rng) {
@@ -198,4 +181,80 @@ TEST(Material, ChiSquareCatchesAWrongPdf) {
         },
         cosine_bin_mass, 200000, &dof);
     EXPECT_GT(chi2, chi_square_critical(dof));
+}
+
+namespace {
+
+/// The fuzzy mirror's lobe at normal incidence, as the books define it: the direction of r + f s for the
+/// mirror direction r = +z and s uniform on the unit sphere. Its mass between two cosines about r, by
+/// quadrature over s (cos beta uniform in [-1, 1], where beta is the angle of s from r): independent of the
+/// sampling code, and exact to 1e-6.
+double fuzzy_lobe_mass(double fuzz, double mu0, double mu1) {
+    const int steps = 200000;
+    double inside = 0.0;
+    for (int i = 0; i < steps; ++i) {
+        double cb = -1.0 + 2.0 * (i + 0.5) / steps, sb = std::sqrt(std::max(0.0, 1.0 - cb * cb));
+        double z = 1.0 + fuzz * cb, x = fuzz * sb;
+        double mu = z / std::sqrt(x * x + z * z);
+        inside += (mu >= mu0 && mu < mu1) ? 1.0 : 0.0;
+    }
+    return inside / steps;
+}
+
+/// Chi-square of the metal's scattered directions at normal incidence against the lobe of fuzz `model_fuzz`,
+/// in 12 bins of cos theta over the lobe's cone and 16 of phi.
+test::ChiSquare metal_lobe_chi_square(float fuzz, double model_fuzz, uint64_t seed) {
+    Material m{MaterialType::metal};
+    m.fuzz = fuzz;
+    Rng rng(seed, 3);
+    // The lobe's cone, widened by far more than float rounding: its edge is where the density peaks.
+    const double mu_min = std::sqrt(1.0 - model_fuzz * model_fuzz) - 1e-5;
+    const int mu_bins = 12, phi_bins = 16;
+    auto cell = [&] {
+        Scatter s;
+        if (!sample_scatter(m, Color(1.0f), Vec3(0, 0, -1), up_facing(), rng, &s)) return std::pair{-1.0, 0.0};
+        double mu = s.direction.z;
+        return std::pair{(mu - mu_min) / (1.0 - mu_min), (std::atan2(s.direction.y, s.direction.x) + pi) / (2.0 * pi)};
+    };
+    std::vector<double> mu_mass(mu_bins);
+    for (int a = 0; a < mu_bins; ++a)
+        mu_mass[static_cast<size_t>(a)] = fuzzy_lobe_mass(model_fuzz, mu_min + (1.0 - mu_min) * a / mu_bins,
+                                                          a + 1 == mu_bins ? 1.0 + 1e-9 : mu_min + (1.0 - mu_min) * (a + 1) / mu_bins);
+    return test::chi_square_grid(cell, [&](int a, int) { return mu_mass[static_cast<size_t>(a)] / phi_bins; }, mu_bins,
+                                 phi_bins, 200000);
+}
+
+}  // namespace
+
+TEST(Material, FuzzyMetalPassesChiSquareAgainstItsLobe) {
+    for (float fuzz : {0.1f, 0.5f, 0.9f}) {
+        test::ChiSquare c = metal_lobe_chi_square(fuzz, fuzz, 21);
+        EXPECT_LT(c.statistic, chi_square_critical(c.dof)) << "fuzz " << fuzz << ", dof " << c.dof;
+    }
+}
+
+TEST(Material, FuzzyMetalChiSquareCatchesAWrongLobe) {
+    // Samples of fuzz 0.5 against the lobe of fuzz 0.55: a 10% error in the lobe's width must show.
+    test::ChiSquare c = metal_lobe_chi_square(0.5f, 0.55, 22);
+    EXPECT_GT(c.statistic, chi_square_critical(c.dof));
+}
+
+TEST(Material, FuzzyMetalAbsorbsTheShareOfItsLobeBelowTheSurface) {
+    // At 60 degrees from the normal with fuzz 1, r + s falls below the surface for the offsets s in a
+    // spherical cap; the absorbed share must match the cap's area fraction (binomial z within 4).
+    Material m{MaterialType::metal};
+    m.fuzz = 1.0f;
+    Vec3 in = normalize(Vec3(std::sin(radians(60.0f)), 0.0f, -std::cos(radians(60.0f))));
+    Vec3 r = reflect(in, Vec3(0, 0, 1));
+    // r + s lies below the plane z = 0 when s.z < -r.z: a spherical cap of area fraction (1 - r.z) / 2.
+    double expected = (1.0 - r.z) / 2.0;
+    Rng rng(23, 4);
+    const int n = 200000;
+    int absorbed = 0;
+    for (int i = 0; i < n; ++i) {
+        Scatter s;
+        absorbed += !sample_scatter(m, Color(1.0f), in, up_facing(), rng, &s);
+    }
+    double z = (absorbed - n * expected) / std::sqrt(n * expected * (1.0 - expected));
+    EXPECT_LT(std::fabs(z), 4.0) << absorbed << " absorbed of " << n << ", expected " << n * expected;
 }
