@@ -230,3 +230,32 @@ TEST(Scene, InvalidDescriptionsAreRejectedWithAReason) {
     s.camera.vfov = -3.0f;
     EXPECT_NE(error_of(s).find("vfov"), std::string::npos);
 }
+
+TEST(Aabb, SlabTestsAreNaNFreeForZeroDirectionComponentsAndOriginsOnAFace) {
+    Aabb box{Vec3(-1), Vec3(1)};
+    // Along +x in the plane y = 1 of the top face: (1 - 1) * inf is NaN for the y slab, which is dropped.
+    Vec3 d(1, 0, 0), inv = 1.0f / d;
+    EXPECT_FLOAT_EQ(intersect_aabb(box, Vec3(-5, 1, 0), inv, 0.0f, infinity), 4.0f);
+    EXPECT_EQ(intersect_aabb(box, Vec3(-5, 1.5f, 0), inv, 0.0f, infinity), infinity);  // above, parallel: miss
+    EXPECT_EQ(intersect_aabb(box, Vec3(-5, 0, 0), 1.0f / Vec3(-1, 0, 0), 0.0f, infinity), infinity);  // behind
+    // The primitive test gives the face and stays finite for the same rays.
+    Ray r = glint::test::make_ray(Vec3(-5, 1, 0), d);
+    float t = 0;
+    int face = -1;
+    ASSERT_TRUE(intersect_box(box, r, 0.0f, infinity, &t, &face));
+    EXPECT_FLOAT_EQ(t, 4.0f);
+    EXPECT_EQ(face, 0);  // entering through -x
+    // From exactly on a face, leaving outward: no hit; going inward: the far face.
+    r = glint::test::make_ray(Vec3(0.3f, 1, 0.2f), Vec3(0, 1, 0));
+    EXPECT_FALSE(intersect_box(box, r, 0.0f, infinity, &t, &face));
+    r = glint::test::make_ray(Vec3(0.3f, 1, 0.2f), Vec3(0, -1, 0));
+    ASSERT_TRUE(intersect_box(box, r, 0.0f, infinity, &t, &face));
+    EXPECT_FLOAT_EQ(t, 2.0f);
+    EXPECT_EQ(face, 2);
+    // Every point of a box face is exactly on it, with texture coordinates of the books' quads.
+    Vec3 p = box_surface_point(box, glint::test::make_ray(Vec3(0.25f, 5, -0.5f), Vec3(0, -1, 0)), 4.0f, 3);
+    EXPECT_EQ(p.y, 1.0f);
+    Vec2 uv = box_face_uv(box, p, 3);
+    EXPECT_FLOAT_EQ(uv.x, 0.625f);
+    EXPECT_FLOAT_EQ(uv.y, 0.75f);
+}

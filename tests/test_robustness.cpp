@@ -30,16 +30,16 @@ Vec3 random_position(Rng& rng) {
     return p;
 }
 
-enum class Kind { sphere, quad, box, plane, sphere_instance, box_instance, quad_instance };
+enum class Kind { sphere, quad, box, plane, sphere_instance, box_instance, quad_instance, moving_sphere };
 const char* kind_name(Kind k) {
     const char* names[] = {"sphere", "quad", "box", "plane", "rotated scaled sphere", "rotated scaled box",
-                           "rotated scaled quad"};
+                           "rotated scaled quad", "moving sphere"};
     return names[static_cast<int>(k)];
 }
 
 /// One primitive of the given kind, its size and position drawn log-uniformly; `center` receives a point
 /// inside it (or on it, for planar ones) to aim at, `size` its scale.
-Scene random_primitive_scene(Kind kind, Rng& rng, Vec3* center, float* size) {
+Scene random_primitive_scene(Kind kind, Rng& rng, Vec3* center, float* size, Vec3* motion) {
     Scene s;
     uint32_t m = add_lambertian(s, Color(0.5f));
     Vec3 c = random_position(rng);
@@ -49,6 +49,7 @@ Scene random_primitive_scene(Kind kind, Rng& rng, Vec3* center, float* size) {
     float r = log_uniform(rng, smallest, 6.0f);
     *size = r;
     *center = c;
+    *motion = Vec3(0.0f);
     Object object{SphereShape{DVec3(c), r, std::nullopt}, m};
     bool instanced = kind == Kind::sphere_instance || kind == Kind::box_instance || kind == Kind::quad_instance;
     Vec3 local = instanced ? Vec3(0.0f) : c;
@@ -68,6 +69,11 @@ Scene random_primitive_scene(Kind kind, Rng& rng, Vec3* center, float* size) {
             break;
         }
         case Kind::plane: object.shape = PlaneShape{DVec3(c), random_direction(rng)}; break;
+        case Kind::moving_sphere:
+            // Moving by up to a few radii over the shutter; rays sample times in [0, 1).
+            *motion = 3.0f * r * random_direction(rng);
+            object.shape = SphereShape{DVec3(c), r, DVec3(c) + DVec3(*motion)};
+            break;
     }
     if (!instanced) {
         s.groups[0].objects.push_back(object);
@@ -91,8 +97,8 @@ Scene random_primitive_scene(Kind kind, Rng& rng, Vec3* center, float* size) {
 // outwards must hit nothing, as there is nothing else in the scene. (Rays entering a closed shape may
 // legitimately hit it again, at its far side; that they never slip out is the trap test's business.)
 TEST(Robustness, SpawnedRaysNeverReHitTheSurfaceTheyLeave) {
-    const Kind kinds[] = {Kind::sphere, Kind::quad, Kind::box, Kind::plane, Kind::sphere_instance, Kind::box_instance,
-                          Kind::quad_instance};
+    const Kind kinds[] = {Kind::sphere,          Kind::quad,         Kind::box,           Kind::plane,
+                          Kind::sphere_instance, Kind::box_instance, Kind::quad_instance, Kind::moving_sphere};
     // Without recentring, the primitives keep their far-away coordinates in float: the hardest case for the
     // error bounds. With it (the default), they are moved near the render origin first.
     for (bool recentre : {false, true})
@@ -100,9 +106,9 @@ TEST(Robustness, SpawnedRaysNeverReHitTheSurfaceTheyLeave) {
         Rng rng(2024 + recentre, static_cast<uint64_t>(kind));
         int spawned = 0, self_hits = 0, naive_self_hits = 0, scenes = 0;
         while (spawned < 100000) {
-            Vec3 world_center;
+            Vec3 world_center, motion;
             float size;
-            Scene s = random_primitive_scene(kind, rng, &world_center, &size);
+            Scene s = random_primitive_scene(kind, rng, &world_center, &size, &motion);
             Result<CompiledScene> compiled = compile_scene(s, CompileOptions{recentre});
             ASSERT_TRUE(compiled.ok()) << compiled.error();
             const CompiledScene& c = *compiled;
@@ -111,9 +117,11 @@ TEST(Robustness, SpawnedRaysNeverReHitTheSurfaceTheyLeave) {
             bool closed = kind != Kind::quad && kind != Kind::plane && kind != Kind::quad_instance;
             for (int i = 0; i < 100; ++i) {
                 // A ray from a few sizes away aimed near the centre.
-                Vec3 origin = center + 4.0f * size * random_direction(rng);
-                Vec3 target = center + 0.3f * size * random_direction(rng);
-                Ray ray = make_ray(origin, safe_normalize(target - origin));
+                float time = rng.next_float();  // a moving sphere is at center + time * motion
+                Vec3 at = center + time * motion;
+                Vec3 origin = at + 4.0f * size * random_direction(rng);
+                Vec3 target = at + 0.3f * size * random_direction(rng);
+                Ray ray = make_ray(origin, safe_normalize(target - origin), time);
                 Hit hit;
                 if (!c.intersect(ray, 0.0f, infinity, &hit)) continue;
                 uint32_t material;
@@ -121,7 +129,7 @@ TEST(Robustness, SpawnedRaysNeverReHitTheSurfaceTheyLeave) {
                 // Half the new directions reflect (stay on the arrival side), half transmit.
                 Vec3 d = random_direction(rng);
                 if ((dot(d, sp.n) > 0.0f) != (i % 2 == 0)) d = -d;
-                Ray next = make_ray(offset_ray_origin(sp.p, sp.p_error, sp.n, d), d);
+                Ray next = make_ray(offset_ray_origin(sp.p, sp.p_error, sp.n, d), d, time);
                 Hit again;
                 bool hit_again = c.intersect(next, 0.0f, infinity, &again);
                 bool outward = (dot(d, sp.n) > 0.0f) == sp.front_face;
@@ -129,7 +137,7 @@ TEST(Robustness, SpawnedRaysNeverReHitTheSurfaceTheyLeave) {
                     ++spawned;
                     self_hits += hit_again;
                     // The same ray from the unadjusted hit point: what the test would see without the offset.
-                    naive_self_hits += c.intersect(make_ray(sp.p, d), 0.0f, infinity, &again);
+                    naive_self_hits += c.intersect(make_ray(sp.p, d, time), 0.0f, infinity, &again);
                 }
             }
         }

@@ -150,8 +150,14 @@ Scene furnace(const char* kind) {
     } else if (k == "glass") {
         s.add(SphereShape{DVec3(0), 1.0f, std::nullopt}, add_dielectric(s, 1.5f));
         s.defaults.max_depth = 12;  // internal reflections take a few more segments
-    } else {  // a white isotropic medium of optical radius 0.5
+    } else if (k == "medium") {  // a white isotropic medium of optical radius 0.5
         s.add(SphereShape{DVec3(0), 1.0f, std::nullopt}, add_isotropic(s, Color(1.0f)), 0.5f);
+        s.defaults.max_depth = 40;
+    } else {  // the camera inside a white medium box: every path starts in the medium
+        uint32_t g = s.add_group("fog");
+        s.groups[g].objects.push_back({BoxShape{DVec3(-1), DVec3(1)}, add_isotropic(s, Color(1.0f)), 0.3f});
+        s.groups[0].instances.push_back({g, {{TransformStep::Kind::rotate, DVec3(0, 1, 0), 20.0},
+                                             {TransformStep::Kind::translate, DVec3(0, 0.5, 3.5), 0.0}}});
         s.defaults.max_depth = 40;
     }
     return s;
@@ -160,7 +166,7 @@ Scene furnace(const char* kind) {
 }  // namespace
 
 TEST(Furnace, ConvexObjectsUnderAWhiteSkyAreExactlyOneAtEveryScaleAndOffset) {
-    for (const char* kind : {"lambertian", "metal", "lambertian box", "glass", "medium"})
+    for (const char* kind : {"lambertian", "metal", "lambertian box", "glass", "medium", "camera in a medium"})
         for (double scale : {1e-4, 1e-2, 1.0, 1e2, 1e4})
             for (double offset : {0.0, 1e3, 1e6}) {
                 Scene s = scale_and_move(furnace(kind), scale, offset * DVec3(1, -2, 3));

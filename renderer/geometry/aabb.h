@@ -51,9 +51,12 @@ inline float min_or_second(float a, float b) { return a < b ? a : b; }
 inline float intersect_aabb(const Aabb& box, Vec3 origin, Vec3 inv_dir, float t_min, float t_max) {
     Vec3 t0 = (box.lower - origin) * inv_dir;
     Vec3 t1 = (box.upper - origin) * inv_dir;
-    Vec3 tn = glm::min(t0, t1), tf = glm::max(t0, t1);
-    // A ray lying in a slab's plane gives 0 * inf = NaN for that axis: the NaN is dropped, since t_min and
-    // t_max, the innermost second operands, are never NaN.
+    // A ray lying in a slab's plane, parallel to it, gives 0 * inf = NaN for that plane. The order test is
+    // false for a NaN, which therefore stays where it is (glm::min / max would let it displace the other
+    // plane's +-infinity), and max_or_second / min_or_second then drop it: the closed slab holds the ray for
+    // every t, as it should (pbrt-v4's Bounds3::IntersectP handles NaN the same way).
+    glm::bvec3 swap = glm::greaterThan(t0, t1);
+    Vec3 tn = glm::mix(t0, t1, swap), tf = glm::mix(t1, t0, swap);
     float enter = max_or_second(tn.x, max_or_second(tn.y, max_or_second(tn.z, t_min)));
     float exit = min_or_second(tf.x, min_or_second(tf.y, min_or_second(tf.z, t_max)));
     // Conservative rounding (Ize 2013): widen the exit by 2 ulps' worth.
