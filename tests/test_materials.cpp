@@ -170,6 +170,16 @@ TEST(Material, IsotropicPassesChiSquareAgainstUniformSpherePdf) {
     EXPECT_LT(chi2, chi_square_critical(dof)) << "dof " << dof;
 }
 
+TEST(Material, IsotropicChiSquareCatchesAForwardBias) {
+    // Directions biased 5% towards +z are not uniform on the sphere.
+    Rng rng(17, 18);
+    int dof = 0;
+    double chi2 = chi_square(
+        [&] { return safe_normalize(sample_uniform_sphere(Vec2(rng.next_float(), rng.next_float())) + Vec3(0, 0, 0.05f)); },
+        [](double mu0, double mu1) { return (mu1 - mu0) / 2.0; }, 200000, &dof);
+    EXPECT_GT(chi2, chi_square_critical(dof));
+}
+
 TEST(Material, ChiSquareCatchesAWrongPdf) {
     // The check must be able to fail: uniform hemisphere directions are not cosine-distributed.
     Rng rng(15, 16);

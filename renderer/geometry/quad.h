@@ -63,7 +63,7 @@ inline bool intersect_quad(const QuadPrim& quad, const Ray& ray, float t_min, fl
 /// the rounding bounded per axis by `error`; exact on the axes along which u and v are both zero, so a quad
 /// in the plane y = c gives points with y exactly c.
 inline Vec3 quad_surface_point(const QuadPrim& quad, Vec2 ab, Vec3* error) {
-    float a = std::clamp(ab.x, 0.0f, 1.0f), b = std::clamp(ab.y, 0.0f, 1.0f);
+    float a = std::min(std::max(ab.x, 0.0f), 1.0f), b = std::min(std::max(ab.y, 0.0f), 1.0f);  // minss / maxss
     Vec3 p = quad.q + a * quad.u + b * quad.v;
     Vec3 e = gamma_bound(7) * (abs(quad.q) + abs(a * quad.u) + abs(b * quad.v));
     for (int i = 0; i < 3; ++i)

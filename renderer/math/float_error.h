@@ -36,6 +36,7 @@ inline float next_float_down(float v) {
     return std::bit_cast<float>(bits);
 }
 
-inline Vec3 abs(Vec3 v) { return glm::abs(v); }
+/// Componentwise |v|. std::fabs is one instruction (a sign mask); glm::abs compiles to compare and branch.
+inline Vec3 abs(Vec3 v) { return Vec3(std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)); }
 
 }  // namespace glint

@@ -16,10 +16,10 @@ Vec3 Transform::rounding_error_seen_from(Vec3 p, const Transform& back) const {
     return back.abs_linear_times(gamma_bound(4) * (abs_linear_times(abs(p)) + abs(translation)));
 }
 
-Vec3 Transform::abs_linear_times(Vec3 v) const {
-    Mat3 a;
-    for (int c = 0; c < 3; ++c) a[c] = abs(linear[c]);
-    return a * v;
+Transform DTransform::to_float() const {
+    Transform t{Mat3(linear), Vec3(translation), Mat3(inverse_linear), Mat3(1.0f)};
+    for (int c = 0; c < 3; ++c) t.abs_linear[c] = abs(t.linear[c]);
+    return t;
 }
 
 DTransform DTransform::translate(DVec3 offset) {

@@ -11,6 +11,7 @@ struct Transform {
     Mat3 linear{1.0f};
     Vec3 translation{0.0f};
     Mat3 inverse_linear{1.0f};
+    Mat3 abs_linear{1.0f};  ///< |linear| entry by entry, for error bounds
 
     static Transform identity() { return {}; }
 
@@ -24,11 +25,10 @@ struct Transform {
     /// leaves to.
     Vec3 rounding_error_seen_from(Vec3 p, const Transform& back) const;
     /// |linear| v, with every entry of the matrix taken by magnitude: maps an error bound through the transform.
-    Vec3 abs_linear_times(Vec3 v) const;
+    Vec3 abs_linear_times(Vec3 v) const { return abs_linear * v; }
     Vec3 vector(Vec3 v) const { return linear * v; }
     /// Transforms a surface normal (inverse transpose); not normalised.
     Vec3 normal(Vec3 n) const { return glm::transpose(inverse_linear) * n; }
-    Transform inverse() const { return {inverse_linear, -(inverse_linear * translation), linear}; }
     bool is_identity() const { return linear == Mat3(1.0f) && translation == Vec3(0.0f); }
 };
 
@@ -51,7 +51,7 @@ struct DTransform {
     DVec3 normal(DVec3 n) const { return glm::transpose(inverse_linear) * n; }
     DTransform inverse() const { return {inverse_linear, -(inverse_linear * translation), linear}; }
     /// The float transform nearest to this one, its inverse rounded from the double inverse.
-    Transform to_float() const { return {Mat3(linear), Vec3(translation), Mat3(inverse_linear)}; }
+    Transform to_float() const;
 };
 
 /// The transform that applies `first`, then `second`.

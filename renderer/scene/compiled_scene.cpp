@@ -24,6 +24,17 @@ bool intersect_medium(float t_enter, float t_exit, float density, uint32_t ident
     return *t > t_min && *t < t_max;
 }
 
+SurfaceKind kind_of(PrimType type) {
+    switch (type) {
+        case PrimType::quad: return SurfaceKind::planar;
+        case PrimType::sphere:
+        case PrimType::box: return SurfaceKind::closed;
+        case PrimType::medium_sphere:
+        case PrimType::medium_box: return SurfaceKind::medium;
+    }
+    return SurfaceKind::closed;
+}
+
 bool intersect_prim(const Blas& blas, uint32_t prim_index, uint32_t instance, const Ray& ray, float world_length,
                     float t_min, float t_max, float* t, Vec2* uv, uint8_t* face) {
     const Primitive& prim = blas.prims[prim_index];
@@ -67,7 +78,7 @@ bool intersect_planes(const std::vector<PlanePrim>& planes, const Ray& ray, floa
         float t;
         if (intersect_plane(planes[i].plane, ray, t_min, t_max, &t)) {
             t_max = t;
-            *hit = {t, plane_hit, i, Vec2(0.0f), 0};
+            *hit = {t, plane_hit, i, Vec2(0.0f), 0, SurfaceKind::planar};
             any = true;
         }
     }
@@ -90,7 +101,7 @@ bool CompiledScene::intersect(const Ray& ray, float t_min, float t_max, Hit* hit
             uint8_t face = 0;
             if (!intersect_prim(blas, prim_index, inst_index, r, world_length, t_min, tmax2, &t, &uv, &face)) return false;
             tmax2 = t;
-            *hit = {t, inst_index, prim_index, uv, face};
+            *hit = {t, inst_index, prim_index, uv, face, kind_of(blas.prims[prim_index].type)};
             return true;
         });
     });
@@ -109,24 +120,12 @@ bool CompiledScene::intersect_brute_force(const Ray& ray, float t_min, float t_m
             uint8_t face = 0;
             if (intersect_prim(blas, p, i, r, world_length, t_min, t_max, &t, &uv, &face)) {
                 t_max = t;
-                *hit = {t, i, p, uv, face};
+                *hit = {t, i, p, uv, face, kind_of(blas.prims[p].type)};
                 any = true;
             }
         }
     }
     return any;
-}
-
-SurfaceKind CompiledScene::surface_kind(const Hit& hit) const {
-    if (hit.instance == plane_hit) return SurfaceKind::planar;
-    switch (blases[instances[hit.instance].blas].prims[hit.prim].type) {
-        case PrimType::quad: return SurfaceKind::planar;
-        case PrimType::sphere:
-        case PrimType::box: return SurfaceKind::closed;
-        case PrimType::medium_sphere:
-        case PrimType::medium_box: return SurfaceKind::medium;
-    }
-    return SurfaceKind::closed;
 }
 
 ShadingPoint CompiledScene::shading_point(const Ray& ray, const Hit& hit, uint32_t* material) const {
@@ -158,7 +157,7 @@ ShadingPoint CompiledScene::shading_point(const Ray& ray, const Hit& hit, uint32
                 const QuadPrim& q = blas.quads[prim.index];
                 p_object = quad_surface_point(q, hit.uv, &e_object);
                 n_object = q.normal;
-                sp.uv = glm::clamp(hit.uv, Vec2(0.0f), Vec2(1.0f));
+                sp.uv = Vec2(std::min(std::max(hit.uv.x, 0.0f), 1.0f), std::min(std::max(hit.uv.y, 0.0f), 1.0f));
                 break;
             }
             case PrimType::box: {

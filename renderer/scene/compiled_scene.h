@@ -67,6 +67,9 @@ struct SceneFeatures {
     bool noise_textures = false;
 };
 
+/// What a ray meets at a hit: a planar surface (quad, plane), a closed convex one (sphere, box) or a medium.
+enum class SurfaceKind : uint8_t { planar, closed, medium };
+
 /// The minimal record of the closest hit; full shading data is computed once, for it, by shading_point().
 struct Hit {
     float t = infinity;
@@ -74,13 +77,11 @@ struct Hit {
     uint32_t prim = 0;  ///< index into that instance's BLAS prims, or into planes
     Vec2 uv{0.0f};  ///< quads: the (a, b) coordinates of the hit
     uint8_t face = 0;  ///< boxes: the face hit (2 axis + 1 for the upper side)
+    SurfaceKind kind = SurfaceKind::closed;
 };
 inline constexpr uint32_t plane_hit = ~0u;
 /// An instance index no hit has: "no primitive".
 inline constexpr uint32_t no_hit_instance = ~0u - 1;
-
-/// What a ray meets at a hit: a planar surface (quad, plane), a closed convex one (sphere, box) or a medium.
-enum class SurfaceKind : uint8_t { planar, closed, medium };
 
 /// Which object of the description a hit belongs to, and in which placement of its group.
 struct ObjectRef {
@@ -120,7 +121,7 @@ public:
     ShadingPoint shading_point(const Ray& ray, const Hit& hit, uint32_t* material) const;
     /// Whether the hit is inside a medium rather than on a surface.
     bool is_medium_hit(const Hit& hit) const { return surface_kind(hit) == SurfaceKind::medium; }
-    SurfaceKind surface_kind(const Hit& hit) const;
+    SurfaceKind surface_kind(const Hit& hit) const { return hit.kind; }
     /// Radiance of a ray that escapes the scene along `direction`.
     Color eval_background(Vec3 direction) const;
     TextureResources texture_resources() const { return {images, perlin_tables}; }
