@@ -459,8 +459,8 @@ private:
     void camera_panel() {
         bool changed = false;
         const float drag_speed = 0.05f;
-        changed |= ImGui::DragScalarN("look from", ImGuiDataType_Double, &m_camera.look_from.x, 3, drag_speed);
-        changed |= ImGui::DragScalarN("look at", ImGuiDataType_Double, &m_camera.look_at.x, 3, drag_speed);
+        changed |= ImGui::DragScalarN("look from", ImGuiDataType_Double, &m_camera.look_from.x, 3, drag_speed, nullptr, nullptr, "%.3f");
+        changed |= ImGui::DragScalarN("look at", ImGuiDataType_Double, &m_camera.look_at.x, 3, drag_speed, nullptr, nullptr, "%.3f");
         changed |= ImGui::SliderFloat("vfov", &m_camera.vfov, 1.0f, 150.0f, "%.1f deg");
         changed |= ImGui::SliderFloat("aperture", &m_camera.defocus_angle, 0.0f, 20.0f, "%.2f deg");
         changed |= ImGui::DragFloat("focus distance", &m_camera.focus_distance, 0.05f, 0.01f, 1e6f, "%.3f");
