@@ -157,8 +157,10 @@ namespace {
 /// point, and its segments are aimed in turn at a random point of the shape's edges or corners
 /// (`edge_point`) and at a random interior point, so that every segment runs inside the shape and must end on
 /// its wall. Returns how many segments found no wall.
+/// `normals_inward`: the walls face the inside (a room of quads), so a hit on a wall's back means the ray
+/// came from outside; otherwise (a box, a sphere) a hit on its front does.
 int count_escapes(const CompiledScene& c, Rng& rng, int rays, Vec3 (*inside)(Rng&), Vec3 (*edge_point)(Rng&),
-                  const Transform& render_from_object) {
+                  const Transform& render_from_object, bool normals_inward = false) {
     int escapes = 0;
     const int bounces = 8;
     for (int traced = 0; traced < rays;) {
@@ -180,7 +182,7 @@ int count_escapes(const CompiledScene& c, Rng& rng, int rays, Vec3 (*inside)(Rng
             }
             uint32_t material;
             wall = c.shading_point(ray, hit, &material);
-            if (wall.front_face) {  // reached the wall from outside: the ray had got out
+            if (wall.front_face != normals_inward) {  // reached the wall from outside: the ray had got out
                 ++escapes;
                 ++traced;
                 break;
@@ -206,37 +208,61 @@ Vec3 on_unit_sphere(Rng& rng) { return random_direction(rng); }
 
 }  // namespace
 
+// Closed boxes (one primitive, or six quads a user put together) and spheres, plain and transformed: random
+// walks of a million segments started inside never get out, though half the segments aim at edges and
+// corners.
 TEST(Robustness, ClosedBoxesAndSpheresTrapAMillionRaysStartedInside) {
+    enum class Shape { box, quads, sphere };
     struct Case {
         const char* name;
-        bool sphere;
+        Shape shape;
         std::vector<TransformStep> placement;
     };
+    const std::vector<TransformStep> rotated = {{TransformStep::Kind::rotate, DVec3(1, 2, 3), 37.0},
+                                                {TransformStep::Kind::translate, DVec3(3, -2, 7), 0.0}};
     const Case cases[] = {
-        {"axis-aligned box", false, {}},
-        {"rotated box", false,
-         {{TransformStep::Kind::rotate, DVec3(1, 2, 3), 37.0f}, {TransformStep::Kind::translate, DVec3(3, -2, 7), 0.0f}}},
-        {"sphere", true, {}},
-        {"scaled, rotated sphere", true,
-         {{TransformStep::Kind::scale, DVec3(2, 0.5f, 1), 0.0f}, {TransformStep::Kind::rotate, DVec3(0, 1, 1), 60.0f},
-          {TransformStep::Kind::translate, DVec3(100, 50, -20), 0.0f}}},
+        {"axis-aligned box", Shape::box, {}},
+        {"rotated box", Shape::box, rotated},
+        {"cube of six separate quads", Shape::quads, {}},
+        {"rotated cube of six separate quads", Shape::quads, rotated},
+        {"cube of six quads rotated in their own coordinates", Shape::quads, {}},
+        {"sphere", Shape::sphere, {}},
+        {"scaled, rotated sphere", Shape::sphere,
+         {{TransformStep::Kind::scale, DVec3(2, 0.5, 1), 0.0}, {TransformStep::Kind::rotate, DVec3(0, 1, 1), 60.0},
+          {TransformStep::Kind::translate, DVec3(100, 50, -20), 0.0}}},
     };
     for (const Case& k : cases) {
         Scene s;
         uint32_t g = s.add_group("shape");
         uint32_t m = add_lambertian(s, Color(0.5f));
-        if (k.sphere)
+        if (k.shape == Shape::sphere) {
             s.groups[g].objects.push_back({SphereShape{DVec3(0), 1.0f, std::nullopt}, m});
-        else
+        } else if (k.shape == Shape::box) {
             s.groups[g].objects.push_back({BoxShape{DVec3(-1), DVec3(1)}, m});
+        } else {
+            // The faces a user would write for a closed room, normals inward: corners shared exactly, edges
+            // computed twice.
+            // The third case writes the rotation into the quads themselves (as a user might), not an instance.
+            bool own = std::string(k.name).find("own coordinates") != std::string::npos;
+            Transform turn = own ? make_transform(rotated).to_float() : Transform::identity();
+            auto corner = [&](Vec3 p) { return DVec3(turn.point(p)); };
+            const Vec3 x = turn.vector(Vec3(2, 0, 0)), y = turn.vector(Vec3(0, 2, 0)), z = turn.vector(Vec3(0, 0, 2));
+            for (QuadShape q : {QuadShape{corner(Vec3(-1)), x, y}, QuadShape{corner(Vec3(-1, -1, 1)), y, x},
+                                QuadShape{corner(Vec3(-1)), y, z}, QuadShape{corner(Vec3(1, -1, -1)), z, y},
+                                QuadShape{corner(Vec3(-1)), z, x}, QuadShape{corner(Vec3(-1, 1, -1)), x, z}})
+                s.groups[g].objects.push_back({q, m});
+        }
         s.groups[0].instances.push_back({g, k.placement});
         CompiledScene c = compile_ok(s);
-        Rng rng(77, k.sphere);
+        Rng rng(77, static_cast<uint64_t>(k.shape));
         // The compiled scene works in render space, world space moved by render_origin.
+        bool own_coordinates = std::string(k.name).find("own coordinates") != std::string::npos;
         Transform render_from_object =
-            then(make_transform(k.placement), DTransform::translate(-c.render_origin)).to_float();
-        int escapes = k.sphere ? count_escapes(c, rng, 1000000, inside_unit_sphere, on_unit_sphere, render_from_object)
-                               : count_escapes(c, rng, 1000000, inside_unit_box, unit_box_edge, render_from_object);
+            then(make_transform(own_coordinates ? rotated : k.placement), DTransform::translate(-c.render_origin)).to_float();
+        int escapes = k.shape == Shape::sphere
+                          ? count_escapes(c, rng, 1000000, inside_unit_sphere, on_unit_sphere, render_from_object)
+                          : count_escapes(c, rng, 1000000, inside_unit_box, unit_box_edge, render_from_object,
+                                          k.shape == Shape::quads);
         EXPECT_EQ(escapes, 0) << k.name;
     }
 }

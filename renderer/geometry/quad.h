@@ -15,10 +15,14 @@ struct QuadPrim {
     Vec3 q, u, v;
     Vec3 normal;  ///< unit, along cross(u, v)
     Vec3 w;  ///< cross(u, v) / |cross(u, v)|^2, maps plane offsets to (a, b)
+    /// u and v each lie along a coordinate axis: the quad's points are then rounded monotonically and its
+    /// edges exactly where they are given, so it needs no inset from its edges (quad_surface_point).
+    bool axis_aligned = false;
 
     static QuadPrim make(const Quad& quad) {
         Vec3 n = cross(quad.u, quad.v);
-        return {quad.q, quad.u, quad.v, safe_normalize(n), n / dot(n, n)};
+        auto on_axis = [](Vec3 e) { return (e.x != 0.0f) + (e.y != 0.0f) + (e.z != 0.0f) == 1; };
+        return {quad.q, quad.u, quad.v, safe_normalize(n), n / dot(n, n), on_axis(quad.u) && on_axis(quad.v)};
     }
 };
 

@@ -24,6 +24,15 @@ bool intersect_medium(float t_enter, float t_exit, float density, uint32_t ident
     return *t > t_min && *t < t_max;
 }
 
+/// Quad coordinates moved inside the quad by at least `margin` (object space, per axis) from each edge,
+/// where the quad is wide enough: the parameter step along u that moves the point by |margin| . |u| / |u|.
+Vec2 inset_from_edges(const QuadPrim& q, Vec2 ab, Vec3 margin) {
+    float ma = dot(margin, abs(q.u)) / dot(q.u, q.u), mb = dot(margin, abs(q.v)) / dot(q.v, q.v);
+    if (ma < 0.5f) ab.x = std::clamp(ab.x, ma, 1.0f - ma);
+    if (mb < 0.5f) ab.y = std::clamp(ab.y, mb, 1.0f - mb);
+    return ab;
+}
+
 SurfaceKind kind_of(PrimType type) {
     switch (type) {
         case PrimType::quad: return SurfaceKind::planar;
@@ -156,6 +165,12 @@ ShadingPoint CompiledScene::shading_point(const Ray& ray, const Hit& hit, uint32
             case PrimType::quad: {
                 const QuadPrim& q = blas.quads[prim.index];
                 p_object = quad_surface_point(q, hit.uv, &e_object);
+                if (inst.identity && !q.axis_aligned) {
+                    // A point within its error of an edge could lie beyond the plane of a quad that shares
+                    // the edge, and a ray spawned there would start outside a closed room of quads: keep it
+                    // inside by that error (see the instanced case below).
+                    p_object = quad_surface_point(q, inset_from_edges(q, hit.uv, e_object), &e_object);
+                }
                 n_object = q.normal;
                 sp.uv = Vec2(std::min(std::max(hit.uv.x, 0.0f), 1.0f), std::min(std::max(hit.uv.y, 0.0f), 1.0f));
                 break;
@@ -184,10 +199,10 @@ ShadingPoint CompiledScene::shading_point(const Ray& ray, const Hit& hit, uint32
             sp.p = inst.world_from_object.point(p_object, e_object, &sp.p_error);
             // The next ray's origin goes back through object_from_world, which rounds again.
             sp.p_error += inst.object_from_world.rounding_error_seen_from(sp.p, inst.world_from_object);
+            // Near an edge, that rounding could carry the next origin out through the neighbouring face of a
+            // box, or a quad that shares the edge, which the offset along this face's normal does not guard.
+            // Keep the point inside its face by the error's size in object space, a shift far below a pixel.
             if (prim.type == PrimType::box) {
-                // Near an edge, that rounding could carry the next origin out through the neighbouring face,
-                // which the offset along this face's normal does not guard. Keep the point inside the face by
-                // the error's size in object space, a shift far below a pixel.
                 Vec3 margin = inst.object_from_world.abs_linear_times(sp.p_error);
                 const Aabb& box = blas.boxes[prim.index];
                 int axis = hit.face >> 1;
@@ -195,6 +210,11 @@ ShadingPoint CompiledScene::shading_point(const Ray& ray, const Hit& hit, uint32
                 for (int i = 0; i < 3; ++i)
                     if (i != axis && lo[i] < hi[i]) p_object[i] = std::clamp(p_object[i], lo[i], hi[i]);
                 sp.p = inst.world_from_object.point(p_object);
+            } else if (prim.type == PrimType::quad) {
+                const QuadPrim& q = blas.quads[prim.index];
+                Vec2 ab = inset_from_edges(q, hit.uv, inst.object_from_world.abs_linear_times(sp.p_error));
+                Vec3 unused;
+                sp.p = inst.world_from_object.point(quad_surface_point(q, ab, &unused));
             }
             n_world = safe_normalize(inst.world_from_object.normal(n_object));
         }
