@@ -1,12 +1,14 @@
 #include "cli.h"
 
 #include "film/image_io.h"
+#include "render/bench.h"
 #include "render/render.h"
 #include "render/stress.h"
 #include "scene/builtin_scenes.h"
 #include "sceneio/scene_json.h"
 #include "sceneio/scene_source.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <unistd.h>
@@ -198,6 +200,80 @@ int run_stress(const StressOptions& o) {
         }
     }
     return report->pass() ? exit_ok : exit_failure;
+}
+
+int run_bench(const BenchOptions& o) {
+    if (o.accel != "bvh")
+        return usage_error("--accel " + o.accel + ": this build has only the built-in BVH ('bvh'); the Embree backend is not built yet");
+    if (!o.json.empty())
+        if (Status s = check_writable(o.json); !s) return usage_error(s.error());
+    std::string rows = "[\n";
+    char line[1024];
+    if (o.build) {
+        if (*o.build <= 0 || *o.build > 100000000) return usage_error("--build: expected a count in 1..100000000, got " + std::to_string(*o.build));
+        BuildBenchResult b = run_build_bench(static_cast<size_t>(*o.build));
+        std::printf("BVH over %zu random spheres: build_bvh %.3f s wall, %.3f s CPU; whole compile %.3f s; %.1f bytes per "
+                    "primitive (BVH %zu + leaves %zu bytes)\n",
+                    b.primitives, b.bvh_seconds, b.bvh_cpu_seconds, b.compile_seconds, b.bytes_per_primitive(), b.bvh_bytes,
+                    b.leaf_bytes);
+        std::snprintf(line, sizeof line,
+                      "  {\"primitives\": %zu, \"build_s\": %.6g, \"build_cpu_s\": %.6g, \"compile_s\": %.6g, "
+                      "\"bvh_bytes\": %zu, \"leaf_bytes\": %zu, \"bytes_per_primitive\": %.4g}\n",
+                      b.primitives, b.bvh_seconds, b.bvh_cpu_seconds, b.compile_seconds, b.bvh_bytes, b.leaf_bytes,
+                      b.bytes_per_primitive());
+        rows += line;
+    } else {
+        std::vector<BenchWorkload> chosen;
+        for (const BenchWorkload& w : bench_workloads())
+            if (o.scenes.empty() || std::find(o.scenes.begin(), o.scenes.end(), w.scene) != o.scenes.end()) chosen.push_back(w);
+        for (const std::string& name : o.scenes)
+            if (std::none_of(bench_workloads().begin(), bench_workloads().end(), [&](const BenchWorkload& w) { return name == w.scene; }))
+                return usage_error("--scenes: no workload '" + name + "' (known: cover, cornell-box, final)");
+        std::vector<int> threads = o.threads;
+        if (threads.empty()) {
+            threads.push_back(1);
+            if (ThreadPool::hardware_threads() > 1) threads.push_back(ThreadPool::hardware_threads());
+        }
+        for (int t : threads)
+            if (t <= 0 || t > 1024) return usage_error("--threads: expected counts in 1..1024, got " + std::to_string(t));
+        std::printf("%-12s %9s %4s %5s %7s %5s %8s %8s %8s %10s %11s %12s\n", "scene", "size", "spp", "depth", "threads",
+                    "accel", "build s", "wall s", "cpu s", "samples", "rays", "Mrays/cpu-s");
+        bool first = true;
+        for (const BenchWorkload& w : chosen)
+            for (int t : threads) {
+                Result<BenchResult> r = glint::run_bench(w, t);
+                if (!r) {
+                    std::fprintf(stderr, "glint: error: %s: %s\n", w.scene, r.error().c_str());
+                    return exit_failure;
+                }
+                char size[32];
+                std::snprintf(size, sizeof size, "%dx%d", w.width, w.height);
+                std::printf("%-12s %9s %4d %5d %7d %5s %8.3f %8.3f %8.3f %10llu %11llu %12.2f\n", w.scene, size,
+                            w.samples_per_pixel, w.max_depth, t, r->accel.c_str(), r->build_seconds, r->wall_seconds,
+                            r->cpu_seconds, static_cast<unsigned long long>(r->samples),
+                            static_cast<unsigned long long>(r->rays), r->mrays_per_cpu_second());
+                std::fflush(stdout);
+                std::snprintf(line, sizeof line,
+                              "%s  {\"scene\": \"%s\", \"width\": %d, \"height\": %d, \"spp\": %d, \"depth\": %d, "
+                              "\"threads\": %d, \"accel\": \"%s\", \"integrator\": \"%s\", \"build_s\": %.6g, "
+                              "\"wall_s\": %.6g, \"cpu_s\": %.6g, \"samples\": %llu, \"rays\": %llu, "
+                              "\"mrays_per_cpu_s\": %.6g}",
+                              first ? "" : ",\n", w.scene, w.width, w.height, w.samples_per_pixel, w.max_depth, t,
+                              r->accel.c_str(), r->integrator.c_str(), r->build_seconds, r->wall_seconds, r->cpu_seconds,
+                              static_cast<unsigned long long>(r->samples), static_cast<unsigned long long>(r->rays),
+                              r->mrays_per_cpu_second());
+                rows += line;
+                first = false;
+            }
+        rows += "\n";
+    }
+    rows += "]\n";
+    if (!o.json.empty())
+        if (Status s = write_file_atomic(o.json, std::vector<uint8_t>(rows.begin(), rows.end())); !s) {
+            std::fprintf(stderr, "glint: error: %s\n", s.error().c_str());
+            return exit_failure;
+        }
+    return exit_ok;
 }
 
 }  // namespace glint::app

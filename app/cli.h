@@ -36,10 +36,19 @@ struct StressOptions {
     std::string json;  ///< when not empty, also write the rows here
 };
 
+struct BenchOptions {
+    std::vector<std::string> scenes;  ///< empty: every workload
+    std::vector<int> threads;  ///< empty: 1 and all hardware threads
+    std::string accel = "bvh";
+    std::string json;
+    std::optional<long long> build;  ///< --build N: the BVH build benchmark instead
+};
+
 int run_scenes();
 int run_render(const RenderOptions& options);
 int run_export(const ExportOptions& options);
 /// Exit status 1 when any variant differs from the unit scene beyond its noise.
 int run_stress(const StressOptions& options);
+int run_bench(const BenchOptions& options);
 
 }  // namespace glint::app

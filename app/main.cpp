@@ -70,6 +70,16 @@ int main(int argc, char** argv) {
     stress_cmd->add_option("--threads", stress.threads, "Render threads (default: all hardware threads)");
     stress_cmd->add_option("--json", stress.json, "Also write the rows to this JSON file");
 
+    BenchOptions bench;
+    CLI::App* bench_cmd = app.add_subcommand(
+        "bench", "Time the benchmark workloads (cover, cornell-box, final) in wall and CPU seconds, counting every ray");
+    bench_cmd->add_option("--scenes", bench.scenes, "Comma-separated workloads (default: all)")->delimiter(',');
+    bench_cmd->add_option("--threads", bench.threads, "Comma-separated thread counts (default: 1 and all hardware threads)")
+        ->delimiter(',');
+    bench_cmd->add_option("--accel", bench.accel, "Acceleration structure: bvh (default)");
+    bench_cmd->add_option("--json", bench.json, "Also write the rows to this JSON file");
+    bench_cmd->add_option("--build", bench.build, "Instead: build a BVH over N random spheres, print seconds and bytes per primitive");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -85,6 +95,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand(render_cmd)) return run_render(render);
     if (app.got_subcommand(export_cmd)) return run_export(exp);
     if (app.got_subcommand(stress_cmd)) return run_stress(stress);
+    if (app.got_subcommand(bench_cmd)) return run_bench(bench);
 
     std::smatch m;
     if (!std::regex_match(view_size, m, std::regex("([0-9]{1,5})x([0-9]{1,5})")) || std::stoi(m[1]) <= 0 || std::stoi(m[2]) <= 0) {

@@ -9,6 +9,7 @@ add_library(glint_renderer STATIC
   material/material.cpp
   math/glibc_random.cpp
   math/transform.cpp
+  render/bench.cpp
   render/render.cpp
   render/stress.cpp
   render/thread_pool.cpp

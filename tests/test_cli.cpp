@@ -211,3 +211,27 @@ TEST(Cli, StressPrintsATableWritesJsonAndChecksItsInput) {
     expect_usage_error("stress --scene nosuch --json " + out, "unknown scene 'nosuch'", out);
     expect_usage_error("stress --scene cornell-box --json /nonexistent/dir/s.json", "/nonexistent/dir/s.json", out);
 }
+
+TEST(Cli, BenchTimesAWorkloadWritesJsonRowsAndChecksItsInput) {
+    std::string json = temp_path("bench.json");
+    std::remove(json.c_str());
+    GlintRun r = run_glint("bench --scenes cover --threads 1 --json " + json);
+    ASSERT_EQ(r.status, 0) << r.out << r.err;
+    EXPECT_NE(r.out.find("Mrays/cpu-s"), std::string::npos) << r.out;
+    std::ifstream f(json);
+    std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    for (const char* key : {"\"scene\": \"cover\"", "\"width\": 400", "\"height\": 225", "\"spp\": 16", "\"depth\": 50",
+                            "\"threads\": 1", "\"accel\": \"bvh\"", "\"integrator\": \"books\"", "\"build_s\"", "\"wall_s\"",
+                            "\"cpu_s\"", "\"samples\": 1440000", "\"rays\"", "\"mrays_per_cpu_s\""})
+        EXPECT_NE(text.find(key), std::string::npos) << key << " in " << text;
+    r = run_glint("bench --build 1000");
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("bytes per primitive"), std::string::npos) << r.out;
+
+    std::string out = temp_path("bench-bad.json");
+    expect_usage_error("bench --scenes nosuch --json " + out, "no workload 'nosuch'", out);
+    expect_usage_error("bench --accel embree --json " + out, "--accel embree", out);
+    expect_usage_error("bench --threads 0 --json " + out, "--threads", out);
+    expect_usage_error("bench --build 0 --json " + out, "--build", out);
+    expect_usage_error("bench --json /nonexistent/dir/b.json", "/nonexistent/dir/b.json", out);
+}
