@@ -10,6 +10,7 @@ option(GLINT_BUILD_APP "Build the glint executable" ON)
 option(GLINT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GLINT_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
 option(GLINT_SANITIZE "Build Glint's own code with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GLINT_PORTABLE "Build for any x86-64 machine instead of the one building (-march=native)" OFF)
 
 add_subdirectory(third_party)
 
@@ -27,6 +28,20 @@ if(GLINT_SANITIZE)
   target_link_options(glint_sanitize INTERFACE -fsanitize=address,undefined)
 endif()
 add_library(glint::sanitize ALIAS glint_sanitize)
+
+# The instruction set: by default the building machine's own (AVX2 and FMA where it has them), so the
+# renderer uses all of it; GLINT_PORTABLE=ON gives binaries that run on any x86-64. AVX-512 stays off:
+# valgrind 3.19 (Debian 12), whose callgrind instruction counts are our repeatable measure of speed, cannot
+# decode its EVEX instructions, and the BVH's 4- and 8-wide tests need no more than AVX2.
+add_library(glint_arch INTERFACE)
+if(NOT GLINT_PORTABLE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native GLINT_HAVE_MARCH_NATIVE)
+  if(GLINT_HAVE_MARCH_NATIVE)
+    target_compile_options(glint_arch INTERFACE -march=native -mno-avx512f)
+  endif()
+endif()
+add_library(glint::arch ALIAS glint_arch)
 
 add_subdirectory(renderer)
 if(GLINT_BUILD_APP)

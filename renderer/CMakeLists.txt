@@ -27,5 +27,5 @@ add_library(glint::renderer ALIAS glint_renderer)
 target_compile_features(glint_renderer PUBLIC cxx_std_20)
 target_include_directories(glint_renderer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(glint_renderer
-  PUBLIC glint::glm glint::threads glint::sanitize
+  PUBLIC glint::glm glint::threads glint::sanitize glint::arch
   PRIVATE glint::stb glint::json glint::warnings)
