@@ -51,6 +51,11 @@ int line_count(const std::string& s) {
 
 void write_file(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
+std::string read_file(const std::string& path) {
+    std::ifstream f(path);
+    return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
 /// Expects a usage error: exit status 2, one line on stderr containing `needle`, and no output file.
 void expect_usage_error(const std::string& args, const std::string& needle, const std::string& out) {
     std::remove(out.c_str());
@@ -197,8 +202,7 @@ TEST(Cli, StressPrintsATableWritesJsonAndChecksItsInput) {
     EXPECT_NE(r.out.find("reference"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("every variant matches the unit scene"), std::string::npos) << r.out;
     EXPECT_EQ(line_count(r.out), 1 + 1 + 4 + 1) << r.out;  // header, reference, 2 x 2 variants, summary
-    std::ifstream f(json);
-    std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    std::string text = read_file(json);
     EXPECT_NE(text.find("\"scale\": 0.001"), std::string::npos) << text;
     EXPECT_NE(text.find("\"self_hits\": 0"), std::string::npos) << text;
 
@@ -218,8 +222,7 @@ TEST(Cli, BenchTimesAWorkloadWritesJsonRowsAndChecksItsInput) {
     GlintRun r = run_glint("bench --scenes cover --threads 1 --json " + json);
     ASSERT_EQ(r.status, 0) << r.out << r.err;
     EXPECT_NE(r.out.find("Mrays/cpu-s"), std::string::npos) << r.out;
-    std::ifstream f(json);
-    std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    std::string text = read_file(json);
     for (const char* key : {"\"scene\": \"cover\"", "\"width\": 400", "\"height\": 225", "\"spp\": 16", "\"depth\": 50",
                             "\"threads\": 1", "\"accel\": \"bvh\"", "\"integrator\": \"books\"", "\"build_s\"", "\"wall_s\"",
                             "\"cpu_s\"", "\"samples\": 1440000", "\"rays\"", "\"mrays_per_cpu_s\""})

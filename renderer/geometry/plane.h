@@ -16,9 +16,8 @@ struct Plane {
 inline bool intersect_plane(const Plane& plane, const Ray& ray, float t_min, float t_max, float* t) {
     float denom = dot(plane.normal, ray.direction);
     if (denom == 0.0f) return false;
-    Vec3 to_point = plane.point - ray.origin;
-    float num = dot(to_point, plane.normal);
-    if (std::fabs(num) <= gamma_bound(4) * dot(abs(plane.normal), abs(to_point))) return false;
+    float num;
+    if (!plane_distance_is_certain(plane.normal, plane.point - ray.origin, &num)) return false;
     float th = num / denom;
     if (!(th > t_min && th < t_max)) return false;
     *t = th;

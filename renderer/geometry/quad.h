@@ -48,9 +48,8 @@ inline bool intersect_quad(const QuadPrim& quad, const Ray& ray, float t_min, fl
     if (denom * denom < 1e-24f * dot(ray.direction, ray.direction)) return false;
     // The signed distance from the plane is taken from q - origin, exact for nearby points (Sterbenz), so
     // its error scales with the distance to the quad rather than with the coordinates' size.
-    Vec3 to_q = quad.q - ray.origin;
-    float num = dot(quad.normal, to_q);
-    if (std::fabs(num) <= gamma_bound(4) * dot(abs(quad.normal), abs(to_q))) return false;
+    float num;
+    if (!plane_distance_is_certain(quad.normal, quad.q - ray.origin, &num)) return false;
     float th = num / denom;
     if (!(th > t_min && th < t_max)) return false;
     Vec3 offset = ray.at(th) - quad.q;

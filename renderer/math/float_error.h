@@ -39,4 +39,14 @@ inline float next_float_down(float v) {
 /// Componentwise |v|. std::fabs is one instruction (a sign mask); glm::abs compiles to compare and branch.
 inline Vec3 abs(Vec3 v) { return Vec3(std::fabs(v.x), std::fabs(v.y), std::fabs(v.z)); }
 
+/// The signed distance dot(normal, offset) of a point from a plane, where `offset` runs from the point to
+/// the plane's own point (q - origin: exact for nearby points, by Sterbenz), and whether its sign is certain:
+/// false when the value lies within the dot product's rounding bound gamma(4) |normal| . |offset|. A ray
+/// from an origin whose side of the plane is uncertain must not report that plane: it may be the one the
+/// ray leaves (quads, planes).
+inline bool plane_distance_is_certain(Vec3 normal, Vec3 offset, float* distance) {
+    *distance = dot(normal, offset);
+    return std::fabs(*distance) > gamma_bound(4) * dot(abs(normal), abs(offset));
+}
+
 }  // namespace glint

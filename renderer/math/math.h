@@ -38,6 +38,8 @@ inline float length_squared(Vec3 v) { return dot(v, v); }
 inline float max_component(Vec3 v) { return std::fmax(v.x, std::fmax(v.y, v.z)); }
 inline float min_component(Vec3 v) { return std::fmin(v.x, std::fmin(v.y, v.z)); }
 inline float radians(float degrees) { return degrees * (pi / 180.0f); }
+/// Degrees to radians in double precision, for descriptions (cameras, instance rotations).
+inline double radians_double(double degrees) { return degrees * (3.14159265358979323846 / 180.0); }
 inline bool is_finite(Vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 inline bool is_finite(DVec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 /// Rec. 709 luminance of linear RGB, in any precision.

@@ -30,7 +30,7 @@ DTransform DTransform::translate(DVec3 offset) {
 
 DTransform DTransform::rotate(DVec3 axis, double degrees) {
     DVec3 a = glm::normalize(axis);
-    double r = degrees * (3.14159265358979323846 / 180.0);
+    double r = radians_double(degrees);
     double s = std::sin(r), c = std::cos(r), k = 1.0 - c;
     DMat3 m(DVec3(c + a.x * a.x * k, a.y * a.x * k + a.z * s, a.z * a.x * k - a.y * s),
             DVec3(a.x * a.y * k - a.z * s, c + a.y * a.y * k, a.z * a.y * k + a.x * s),

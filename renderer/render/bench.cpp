@@ -32,6 +32,22 @@ double process_cpu_seconds() {
     return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
+TimedRender render_timed(ThreadPool& pool, const CameraDesc& camera_desc, const CompiledScene& scene,
+                         const RenderSettings& settings) {
+    Camera camera = make_camera(camera_desc, settings.width, settings.height, scene.render_origin);
+    TimedRender r{make_render_state(settings)};
+    std::atomic<uint64_t> rays{0};
+    PassControl control;
+    control.rays = &rays;
+    double cpu0 = process_cpu_seconds();
+    auto start = std::chrono::steady_clock::now();
+    render_pass(pool, scene, camera, settings, r.state, settings.samples_per_pixel, control);
+    r.wall_seconds = seconds_since(start);
+    r.cpu_seconds = process_cpu_seconds() - cpu0;
+    r.rays = rays.load();
+    return r;
+}
+
 Result<BenchResult> run_bench(const BenchWorkload& w, int threads) {
     std::optional<Scene> scene = make_builtin_scene(w.scene);
     if (!scene) return Error{std::string("unknown scene '") + w.scene + "'"};
@@ -49,19 +65,12 @@ Result<BenchResult> run_bench(const BenchWorkload& w, int threads) {
     settings.samples_per_pixel = w.samples_per_pixel;
     settings.max_depth = w.max_depth;
     settings.seed = 0;
-    Camera camera = make_camera(scene->camera, w.width, w.height, compiled->render_origin);
-    RenderState state = make_render_state(settings);
     ThreadPool pool(threads);
-    std::atomic<uint64_t> rays{0};
-    PassControl control;
-    control.rays = &rays;
-    double cpu0 = process_cpu_seconds();
-    start = std::chrono::steady_clock::now();
-    render_pass(pool, *compiled, camera, settings, state, settings.samples_per_pixel, control);
-    r.wall_seconds = seconds_since(start);
-    r.cpu_seconds = process_cpu_seconds() - cpu0;
-    r.samples = state.film.total_samples() + state.film.dropped_samples();
-    r.rays = rays.load();
+    TimedRender timed = render_timed(pool, scene->camera, *compiled, settings);
+    r.wall_seconds = timed.wall_seconds;
+    r.cpu_seconds = timed.cpu_seconds;
+    r.samples = timed.state.film.total_samples() + timed.state.film.dropped_samples();
+    r.rays = timed.rays;
     return r;
 }
 

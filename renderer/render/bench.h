@@ -3,6 +3,7 @@
 // with every ray counted, so that speed is compared as rays per CPU-second in one run. A benchmark is a
 // measurement for people, never a test: nothing here asserts a duration.
 
+#include "render/render.h"
 #include "scene/scene.h"
 #include "util/result.h"
 
@@ -33,6 +34,15 @@ struct BenchResult {
     uint64_t rays = 0;  ///< every ray traced: camera and bounce segments (each an intersection query)
     double mrays_per_cpu_second() const { return cpu_seconds > 0 ? rays / cpu_seconds * 1e-6 : 0.0; }
 };
+
+/// A whole render of `settings.samples_per_pixel` samples, timed, with every ray counted.
+struct TimedRender {
+    RenderState state;
+    double wall_seconds = 0, cpu_seconds = 0;
+    uint64_t rays = 0;
+};
+TimedRender render_timed(ThreadPool& pool, const CameraDesc& camera, const CompiledScene& scene,
+                         const RenderSettings& settings);
 
 /// Compiles and renders a workload with seed 0 on `threads` threads.
 Result<BenchResult> run_bench(const BenchWorkload& workload, int threads);

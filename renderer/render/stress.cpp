@@ -1,35 +1,10 @@
 #include "render/stress.h"
 
-#include "render/render.h"
+#include "render/bench.h"
 #include "scene/compiled_scene.h"
 #include "scene/scene_transform.h"
 
-#include <chrono>
-
 namespace glint {
-namespace {
-
-struct Rendered {
-    RenderState state;
-    double seconds = 0.0;
-    uint64_t rays = 0;
-};
-
-Rendered render_variant(ThreadPool& pool, const Scene& scene, const CompiledScene& compiled, const RenderSettings& settings) {
-    Camera camera = make_camera(scene.camera, settings.width, settings.height, compiled.render_origin);
-    Rendered r{make_render_state(settings)};
-    std::atomic<uint64_t> rays{0};
-    PassControl control;
-    control.rays = &rays;
-    auto start = std::chrono::steady_clock::now();
-    render_pass(pool, compiled, camera, settings, r.state, settings.samples_per_pixel, control);
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    r.rays = rays.load();
-    return r;
-}
-
-}  // namespace
-
 bool StressReport::pass() const {
     for (const StressRow& r : rows)
         if (!r.pass) return false;
@@ -57,13 +32,13 @@ Result<StressReport> run_stress(const Scene& scene, const StressSettings& s,
     report.max_depth = settings.max_depth;
     report.block = s.block > 0 ? s.block : std::max(1, std::min(settings.width, settings.height) / 5);
 
-    Rendered reference = render_variant(pool, scene, *unit, settings);
-    report.reference_seconds = reference.seconds;
+    TimedRender reference = render_timed(pool, scene.camera, *unit, settings);
+    report.reference_seconds = reference.wall_seconds;
     report.reference_rays = reference.rays;
     if (progress) {
         StressRow r;
         r.comparison = compare_films(reference.state.film, reference.state.film, report.block);
-        r.seconds = reference.seconds;
+        r.seconds = reference.wall_seconds;
         r.rays = reference.rays;
         r.dropped = reference.state.film.dropped_samples();
         r.negative = reference.state.film.negative_samples();
@@ -87,10 +62,10 @@ Result<StressReport> run_stress(const Scene& scene, const StressSettings& s,
             } else {
                 RenderSettings vs = settings;
                 vs.seed = s.seed + k;
-                Rendered r = render_variant(pool, variant, *compiled, vs);
+                TimedRender r = render_timed(pool, variant.camera, *compiled, vs);
                 row.comparison = compare_films(reference.state.film, r.state.film, report.block);
                 row.block_threshold = max_of_normals_threshold(row.comparison.blocks, s.block_false_alarm);
-                row.seconds = r.seconds;
+                row.seconds = r.wall_seconds;
                 row.rays = r.rays;
                 row.dropped = r.state.film.dropped_samples();
                 row.negative = r.state.film.negative_samples();
