@@ -34,6 +34,10 @@ add_library(glint::sanitize ALIAS glint_sanitize)
 # valgrind 3.19 (Debian 12), whose callgrind instruction counts are our repeatable measure of speed, cannot
 # decode its EVEX instructions, and the BVH's 4- and 8-wide tests need no more than AVX2.
 add_library(glint_arch INTERFACE)
+# Every float expression rounds as written: no fused multiply-adds that the compiler picks per build. The
+# SIMD kernels then compute bit for bit what their scalar references do, and native and portable builds
+# render the same image (measured: about 3% more instructions than with contraction).
+target_compile_options(glint_arch INTERFACE -ffp-contract=off)
 if(NOT GLINT_PORTABLE)
   include(CheckCXXCompilerFlag)
   check_cxx_compiler_flag(-march=native GLINT_HAVE_MARCH_NATIVE)
