@@ -212,15 +212,15 @@ int run_bench(const BenchOptions& o) {
     if (o.build) {
         if (*o.build <= 0 || *o.build > 100000000) return usage_error("--build: expected a count in 1..100000000, got " + std::to_string(*o.build));
         BuildBenchResult b = run_build_bench(static_cast<size_t>(*o.build));
-        std::printf("BVH over %zu random spheres: build_bvh %.3f s wall, %.3f s CPU; whole compile %.3f s; %.1f bytes per "
-                    "primitive (BVH %zu + leaves %zu bytes)\n",
+        std::printf("wide BVH over %zu random spheres: build %.3f s wall, %.3f s CPU; whole compile %.3f s; %.1f bytes per "
+                    "primitive (nodes %zu + sphere blocks %zu bytes); primitive records beside it %.1f bytes per primitive\n",
                     b.primitives, b.bvh_seconds, b.bvh_cpu_seconds, b.compile_seconds, b.bytes_per_primitive(), b.bvh_bytes,
-                    b.leaf_bytes);
+                    b.leaf_bytes, b.primitives ? static_cast<double>(b.record_bytes) / b.primitives : 0.0);
         std::snprintf(line, sizeof line,
                       "  {\"primitives\": %zu, \"build_s\": %.6g, \"build_cpu_s\": %.6g, \"compile_s\": %.6g, "
-                      "\"bvh_bytes\": %zu, \"leaf_bytes\": %zu, \"bytes_per_primitive\": %.4g}\n",
+                      "\"bvh_bytes\": %zu, \"leaf_bytes\": %zu, \"record_bytes\": %zu, \"bytes_per_primitive\": %.4g}\n",
                       b.primitives, b.bvh_seconds, b.bvh_cpu_seconds, b.compile_seconds, b.bvh_bytes, b.leaf_bytes,
-                      b.bytes_per_primitive());
+                      b.record_bytes, b.bytes_per_primitive());
         rows += line;
     } else {
         std::vector<BenchWorkload> chosen;

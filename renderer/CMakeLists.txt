@@ -1,6 +1,7 @@
 # glint_renderer: the GUI-free core. It includes no GL, GLFW or ImGui header.
 add_library(glint_renderer STATIC
   accel/bvh.cpp
+  accel/wide_bvh.cpp
   camera/camera.cpp
   film/film.cpp
   film/film_compare.cpp

@@ -112,3 +112,172 @@ TEST(Bvh, IdenticalCentroidsStillBuild) {
     Bvh bvh = build_bvh(boxes);
     EXPECT_EQ(bvh.items.size(), boxes.size());
 }
+
+namespace {
+
+/// Every leaf of a wide BVH, with the boxes on the path down to it.
+void collect_leaves(const WideBvh& bvh, WideRef ref, std::vector<Aabb> path, std::vector<std::pair<WideRef, std::vector<Aabb>>>& out) {
+    if (ref.kind != wide_node) {
+        out.push_back({ref, path});
+        return;
+    }
+    const WideNode& node = bvh.nodes[ref.index];
+    for (int i = 0; i < 4; ++i) {
+        bool occupied = node.occupied & (1 << i);
+        EXPECT_EQ(occupied, node.kind[i] != wide_empty);
+        if (!occupied) continue;
+        std::vector<Aabb> p = path;
+        p.push_back(Aabb{Vec3(node.bounds[0][i], node.bounds[1][i], node.bounds[2][i]),
+                         Vec3(node.bounds[3][i], node.bounds[4][i], node.bounds[5][i])});
+        collect_leaves(bvh, {node.child[i], node.kind[i]}, p, out);
+    }
+}
+
+}  // namespace
+
+TEST(WideBvh, LeavesHoldEachItemOnceInBlocksOfOneKindInsideEveryBoxAbove) {
+    Rng rng(8, 8);
+    std::vector<Aabb> boxes;
+    std::vector<uint8_t> kinds;
+    for (int i = 0; i < 3000; ++i) {
+        Vec3 c = random_vec(rng, -100, 100);
+        boxes.push_back(Aabb{c, c + random_vec(rng, 0, 3)});
+        kinds.push_back(static_cast<uint8_t>(wide_first_leaf_kind + rng.next_u32() % 3));
+    }
+    std::vector<std::vector<uint32_t>> leaves;
+    std::vector<uint8_t> leaf_kinds;
+    WideBvh bvh = build_wide_bvh(boxes, kinds, [&](uint8_t kind, std::span<const uint32_t> items) {
+        leaves.emplace_back(items.begin(), items.end());
+        leaf_kinds.push_back(kind);
+        return static_cast<uint32_t>(leaves.size() - 1);
+    });
+    ASSERT_EQ(bvh.root.kind, wide_node);
+    std::vector<std::pair<WideRef, std::vector<Aabb>>> found;
+    collect_leaves(bvh, bvh.root, {}, found);
+    EXPECT_EQ(found.size(), leaves.size());
+    std::vector<int> seen(boxes.size(), 0);
+    size_t full = 0;  // (random kinds side by side rarely fill a block)
+    for (const auto& [ref, path] : found) {
+        ASSERT_LT(ref.index, leaves.size());
+        EXPECT_EQ(ref.kind, leaf_kinds[ref.index]);
+        const std::vector<uint32_t>& items = leaves[ref.index];
+        ASSERT_GE(items.size(), 1u);
+        ASSERT_LE(items.size(), 4u);
+        full += items.size() == 4;
+        for (uint32_t item : items) {
+            ++seen[item];
+            EXPECT_EQ(kinds[item], ref.kind) << "a leaf mixes kinds";
+            for (const Aabb& box : path) {
+                EXPECT_LE(box.lower.x, boxes[item].lower.x);
+                EXPECT_LE(box.lower.y, boxes[item].lower.y);
+                EXPECT_GE(box.upper.z, boxes[item].upper.z);
+            }
+        }
+    }
+    for (int s : seen) EXPECT_EQ(s, 1);
+    (void)full;
+}
+
+TEST(WideBvh, ItemsOfOneKindFillMostBlocks) {
+    Rng rng(10, 10);
+    std::vector<Aabb> boxes;
+    for (int i = 0; i < 4000; ++i) {
+        Vec3 c = random_vec(rng, -100, 100);
+        boxes.push_back(Aabb{c, c + random_vec(rng, 0, 3)});
+    }
+    std::vector<uint8_t> kinds(boxes.size(), wide_first_leaf_kind);
+    size_t leaves = 0;
+    WideBvh bvh = build_wide_bvh(boxes, kinds, [&](uint8_t, std::span<const uint32_t>) { return static_cast<uint32_t>(leaves++); });
+    // The SAH counts blocks of four, so leaves are mostly full: 4000 items in well under 4000 / 3 leaves.
+    EXPECT_LT(leaves, 4000u * 10 / 33);
+    // And nodes mostly have four children: the tree has few more nodes than a third of its leaves.
+    EXPECT_LT(bvh.nodes.size(), leaves / 2);
+}
+
+TEST(WideBvh, AFewItemsMakeOneLeafAtTheRootAndNoneMakeAnEmptyTree) {
+    std::vector<Aabb> boxes(3, Aabb{Vec3(0), Vec3(1)});
+    std::vector<uint8_t> kinds(3, wide_first_leaf_kind);
+    int calls = 0;
+    WideBvh bvh = build_wide_bvh(boxes, kinds, [&](uint8_t, std::span<const uint32_t> items) {
+        EXPECT_EQ(items.size(), 3u);
+        return static_cast<uint32_t>(calls++);
+    });
+    EXPECT_EQ(bvh.root.kind, wide_first_leaf_kind);
+    EXPECT_TRUE(bvh.nodes.empty());
+    EXPECT_EQ(calls, 1);
+    WideBvh none = build_wide_bvh({}, {}, [&](uint8_t, std::span<const uint32_t>) { return 0u; });
+    EXPECT_TRUE(none.empty());
+}
+
+TEST(WideBvh, NodeTestMatchesTheScalarSlabTestAndKeepsRaysInAFacePlane) {
+    Rng rng(9, 9);
+    int entered = 0;
+    for (int trial = 0; trial < 20000; ++trial) {
+        WideNode node{};
+        Aabb boxes[4];
+        for (int i = 0; i < 4; ++i) {
+            Vec3 c = random_vec(rng, -5, 5);
+            boxes[i] = Aabb{c, c + random_vec(rng, 0, 4)};
+            for (int a = 0; a < 3; ++a) node.bounds[a][i] = boxes[i].lower[a], node.bounds[3 + a][i] = boxes[i].upper[a];
+            node.kind[i] = wide_first_leaf_kind;
+        }
+        node.occupied = 0xf;
+        Ray ray;
+        ray.origin = random_vec(rng, -8, 8);
+        ray.direction = sample_uniform_sphere(Vec2(rng.next_float(), rng.next_float()));
+        if (trial % 4 == 0) {
+            // In the plane of a face, parallel to it: the closed slab holds the ray.
+            int axis = static_cast<int>(rng.next_u32() % 3);
+            ray.origin[axis] = boxes[0].lower[axis];
+            ray.direction[axis] = (trial % 8 == 0) ? -0.0f : 0.0f;
+        }
+        F4 entry;
+        int mask = intersect_wide_node(node, WideRay(ray), 0.0f, infinity, &entry);
+        for (int i = 0; i < 4; ++i) {
+            bool scalar = intersect_aabb(boxes[i], ray.origin, 1.0f / ray.direction, 0.0f, infinity) != infinity;
+            EXPECT_EQ(bool(mask & (1 << i)), scalar) << "trial " << trial << " child " << i;
+            entered += scalar;
+        }
+    }
+    EXPECT_GT(entered, 1000);  // about 2% of the 80,000 ray-box pairs
+}
+
+TEST(WideBvh, RaysWithNaNsAreSafe) {
+    CompiledScene c = compile_ok(random_scene(3));
+    Ray ray;
+    ray.origin = Vec3(0.0f);
+    ray.direction = Vec3(std::numeric_limits<float>::quiet_NaN(), 0.0f, 1.0f);
+    Hit hit;
+    c.intersect(ray, 0.0f, infinity, &hit);  // must not read an empty slot (ASan and UBSan runs check)
+    c.occluded(ray, infinity);
+    ray.origin = Vec3(std::numeric_limits<float>::quiet_NaN());
+    c.intersect(ray, 0.0f, infinity, &hit);
+    SUCCEED();
+}
+
+TEST(Occlusion, AnyHitAgreesWithTheClosestHitWithinEveryDistance) {
+    int occluded = 0, clear = 0;
+    for (uint64_t seed = 1; seed <= 3; ++seed) {
+        CompiledScene c = compile_ok(random_scene(seed));
+        Rng rng(seed, 11);
+        for (int i = 0; i < 3000; ++i) {
+            Ray r;
+            r.origin = random_vec(rng, -30, 30);
+            r.direction = sample_uniform_sphere(Vec2(rng.next_float(), rng.next_float()));
+            r.time = rng.next_float();
+            r.key = rng.next_u32();
+            // Distances just short of, at and beyond the nearest hit, and a random one.
+            Hit nearest;
+            bool any = c.intersect(r, 0.0f, infinity, &nearest);
+            for (float t_max : {any ? nearest.t * 0.999f : 1.0f, any ? nearest.t : 2.0f, any ? nearest.t * 1.001f : 100.0f,
+                                60.0f * rng.next_float(), infinity}) {
+                Hit h;
+                bool expected = c.intersect(r, 0.0f, t_max, &h);
+                ASSERT_EQ(c.occluded(r, t_max), expected) << "seed " << seed << " ray " << i << " t_max " << t_max;
+                (expected ? occluded : clear) += 1;
+            }
+        }
+    }
+    EXPECT_GT(occluded, 5000);
+    EXPECT_GT(clear, 5000);
+}

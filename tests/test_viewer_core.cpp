@@ -103,7 +103,7 @@ TEST(RenderWorker, MaterialEditChangesThePictureWithoutNewGeometry) {
     Scene scene = *make_builtin_scene("quads");
     CompiledScene compiled = glint::test::compile_ok(scene);
     auto shared = std::make_shared<CompiledScene>(compiled);
-    const BvhNode* nodes_before = shared->blases[0].bvh.nodes.data();
+    const WideNode* nodes_before = shared->blases[0].bvh.nodes.data();
     RenderJob job;
     job.scene = shared;
     for (const MaterialDesc& m : scene.materials) job.materials.push_back(m.params);

@@ -6,13 +6,15 @@ namespace glint {
 namespace {
 
 constexpr int bin_count = 16;
+// One leaf is one block of the wide BVH: up to four items tested together.
 constexpr uint32_t max_leaf_items = 4;
-constexpr float traversal_cost = 1.0f;  // relative to one item test
+constexpr uint32_t blocks_of(uint32_t items) { return (items + max_leaf_items - 1) / max_leaf_items; }
 
 struct BuildItem {
     Aabb bounds;
     Vec3 centroid;
     uint32_t index;
+    uint8_t kind;
 };
 
 class Builder {
@@ -29,7 +31,18 @@ public:
         }
         m_bvh.nodes[node_index].bounds = bounds;
         uint32_t count = end - begin;
-        if (count <= max_leaf_items) return make_leaf(node_index, begin, end);
+        if (count <= max_leaf_items) {
+            // A leaf holds items of one kind: a mixed handful splits into the first item's kind and the rest.
+            uint8_t kind = m_items[begin].kind;
+            auto* split = std::partition(m_items.data() + begin, m_items.data() + end,
+                                         [kind](const BuildItem& it) { return it.kind == kind; });
+            uint32_t mid = static_cast<uint32_t>(split - m_items.data());
+            if (mid == end) return make_leaf(node_index, begin, end);
+            build(begin, mid, depth + 1);
+            uint32_t second = build(mid, end, depth + 1);
+            m_bvh.nodes[node_index].offset = second;
+            return node_index;
+        }
 
         Vec3 extent = centroid_bounds.extent();
         int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : (extent.y >= extent.z ? 1 : 2);
@@ -68,15 +81,15 @@ public:
                 acc.expand(bin_bounds[b - 1]);
                 n += bin_items[b - 1];
                 if (n == 0 || right_count[b] == 0) continue;
-                float cost = acc.area() * static_cast<float>(n) + right_area[b] * static_cast<float>(right_count[b]);
+                // Items are tested four at a time, so a side costs its area times its blocks of four
+                // (Embree's builders count blocks the same way): splits fall on multiples of four.
+                float cost = acc.area() * static_cast<float>(blocks_of(n)) +
+                             right_area[b] * static_cast<float>(blocks_of(right_count[b]));
                 if (cost < best_cost) {
                     best_cost = cost;
                     best_split = b;
                 }
             }
-            float leaf_cost = bounds.area() * static_cast<float>(count);
-            float split_cost = traversal_cost * bounds.area() + best_cost;
-            if (count <= 4 * max_leaf_items && split_cost >= leaf_cost) return make_leaf(node_index, begin, end);
             if (best_split >= 0) {
                 auto* split = std::partition(m_items.data() + begin, m_items.data() + end,
                                              [&](const BuildItem& it) { return bin_of(it) < best_split; });
@@ -112,12 +125,13 @@ private:
 
 }  // namespace
 
-Bvh build_bvh(std::span<const Aabb> item_bounds) {
+Bvh build_bvh(std::span<const Aabb> item_bounds, std::span<const uint8_t> item_kinds) {
     std::vector<BuildItem> items;
     items.reserve(item_bounds.size());
     for (size_t i = 0; i < item_bounds.size(); ++i) {
         if (item_bounds[i].empty()) continue;
-        items.push_back({item_bounds[i], item_bounds[i].centroid(), static_cast<uint32_t>(i)});
+        uint8_t kind = item_kinds.empty() ? 0 : item_kinds[i];
+        items.push_back({item_bounds[i], item_bounds[i].centroid(), static_cast<uint32_t>(i), kind});
     }
     if (items.empty()) return {};
     Builder builder(items);

@@ -49,16 +49,17 @@ inline float min_or_second(float a, float b) { return a < b ? a : b; }
 /// Slab test of a ray (given its reciprocal direction) against a box over (t_min, t_max).
 /// Returns the entry distance, or +infinity when the ray misses.
 inline float intersect_aabb(const Aabb& box, Vec3 origin, Vec3 inv_dir, float t_min, float t_max) {
-    Vec3 t0 = (box.lower - origin) * inv_dir;
-    Vec3 t1 = (box.upper - origin) * inv_dir;
-    // A ray lying in a slab's plane, parallel to it, gives 0 * inf = NaN for that plane. The order test is
-    // false for a NaN, which therefore stays where it is (glm::min / max would let it displace the other
-    // plane's +-infinity), and max_or_second / min_or_second then drop it: the closed slab holds the ray for
-    // every t, as it should (pbrt-v4's Bounds3::IntersectP handles NaN the same way).
-    glm::bvec3 swap = glm::greaterThan(t0, t1);
-    Vec3 tn = glm::mix(t0, t1, swap), tf = glm::mix(t1, t0, swap);
-    float enter = max_or_second(tn.x, max_or_second(tn.y, max_or_second(tn.z, t_min)));
-    float exit = min_or_second(tf.x, min_or_second(tf.y, min_or_second(tf.z, t_max)));
+    // Near and far planes by the sign bit of the reciprocal, so that -0 (inv = -inf) counts as negative. A
+    // ray lying in a slab's plane, parallel to it, gives 0 * inf = NaN for that plane, which max_or_second /
+    // min_or_second drop: the closed slab holds the ray for every t, as it should (pbrt-v4's
+    // Bounds3::IntersectP drops the NaN the same way). The wide BVH's node test does exactly this 4-wide.
+    float enter = t_min, exit = t_max;
+    for (int axis = 2; axis >= 0; --axis) {
+        bool negative = std::signbit(inv_dir[axis]);
+        float near = negative ? box.upper[axis] : box.lower[axis], far = negative ? box.lower[axis] : box.upper[axis];
+        enter = max_or_second((near - origin[axis]) * inv_dir[axis], enter);
+        exit = min_or_second((far - origin[axis]) * inv_dir[axis], exit);
+    }
     // Conservative rounding (Ize 2013): widen the exit by 2 ulps' worth.
     return enter <= exit * 1.00000024f ? enter : infinity;
 }

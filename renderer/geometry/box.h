@@ -20,7 +20,9 @@ inline bool box_line_interval(const Aabb& box, const Ray& ray, float* t_near, fl
         float t0 = (box.lower[axis] - ray.origin[axis]) * inv;
         float t1 = (box.upper[axis] - ray.origin[axis]) * inv;
         int f0 = 2 * axis, f1 = 2 * axis + 1;
-        if (t0 > t1) {
+        // By the sign bit, so that a -0 component (inv = -inf) enters through the upper plane as any other
+        // negative one does, and a ray lying in that plane gives NaN there, not for the plane it leaves by.
+        if (std::signbit(inv)) {
             std::swap(t0, t1);
             std::swap(f0, f1);
         }

@@ -97,7 +97,17 @@ BuildBenchResult run_build_bench(size_t count, uint64_t seed) {
     scene.camera.look_at = DVec3(side / 2);
     double cpu0 = process_cpu_seconds();
     auto start = std::chrono::steady_clock::now();
-    Bvh bvh = build_bvh(bounds);
+    std::vector<uint8_t> kinds(count, leaf_spheres);
+    std::vector<SphereBlock> blocks;
+    WideBvh bvh = build_wide_bvh(bounds, kinds, [&](uint8_t, std::span<const uint32_t> items) {
+        SphereBlock block = SphereBlock::make_empty();
+        for (size_t i = 0; i < items.size(); ++i) {
+            const Aabb& b = bounds[items[i]];
+            block.set(static_cast<int>(i), Sphere{b.centroid(), Vec3(0.0f), 0.5f * b.extent().x}, items[i]);
+        }
+        blocks.push_back(block);
+        return static_cast<uint32_t>(blocks.size() - 1);
+    });
     r.bvh_seconds = seconds_since(start);
     r.bvh_cpu_seconds = process_cpu_seconds() - cpu0;
     start = std::chrono::steady_clock::now();
@@ -105,9 +115,10 @@ BuildBenchResult run_build_bench(size_t count, uint64_t seed) {
     r.compile_seconds = seconds_since(start);
     if (compiled && !compiled->blases.empty()) {
         const Blas& b = compiled->blases[0];
-        r.bvh_bytes = b.bvh.nodes.size() * sizeof(BvhNode) + b.bvh.items.size() * sizeof(uint32_t);
-        r.leaf_bytes = b.prims.size() * sizeof(Primitive) + b.spheres.size() * sizeof(Sphere) +
-                       b.prim_object.size() * sizeof(uint32_t);
+        r.bvh_bytes = b.bvh.nodes.size() * sizeof(WideNode);
+        r.leaf_bytes = b.bvh_bytes() - r.bvh_bytes;
+        r.record_bytes = b.prims.size() * sizeof(Primitive) + b.spheres.size() * sizeof(Sphere) +
+                         b.prim_object.size() * sizeof(uint32_t);
     }
     return r;
 }

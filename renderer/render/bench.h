@@ -49,10 +49,11 @@ Result<BenchResult> run_bench(const BenchWorkload& workload, int threads);
 
 struct BuildBenchResult {
     size_t primitives = 0;
-    double bvh_seconds = 0, bvh_cpu_seconds = 0;  ///< build_bvh over the spheres' bounds alone
+    double bvh_seconds = 0, bvh_cpu_seconds = 0;  ///< build_wide_bvh with sphere blocks over the spheres alone
     double compile_seconds = 0;  ///< the whole compile_scene of a scene of those spheres
-    size_t bvh_bytes = 0;  ///< nodes and item indices
-    size_t leaf_bytes = 0;  ///< primitive records, sphere data, object map
+    size_t bvh_bytes = 0;  ///< wide nodes
+    size_t leaf_bytes = 0;  ///< the leaves' sphere blocks
+    size_t record_bytes = 0;  ///< beside the BVH: primitive records (material, kind), sphere descriptions, object map
     double bytes_per_primitive() const { return primitives ? static_cast<double>(bvh_bytes + leaf_bytes) / primitives : 0.0; }
 };
 

@@ -96,25 +96,85 @@ bool intersect_planes(const std::vector<PlanePrim>& planes, const Ray& ray, floa
 
 }  // namespace
 
-bool CompiledScene::intersect(const Ray& ray, float t_min, float t_max, Hit* hit) const {
+namespace {
+
+/// The nearest hit in one BLAS of a ray in its object space, or with `any_hit` the first found.
+template <bool any_hit>
+bool intersect_blas(const Blas& blas, uint32_t inst_index, const Ray& r, float world_length, bool motion, float t_min,
+                    float& t_max, Hit* hit) {
+    return traverse_wide_bvh<any_hit>(blas.bvh, r, t_min, t_max, [&](WideRef leaf, float& tmax) {
+        switch (leaf.kind) {
+            case leaf_spheres: {
+                const SphereBlock& block = blas.sphere_blocks[leaf.index];
+                float t;
+                int lane = motion ? intersect_sphere_block<true>(block, r, t_min, tmax, &t)
+                                  : intersect_sphere_block<false>(block, r, t_min, tmax, &t);
+                if (lane < 0) return false;
+                tmax = t;
+                *hit = {t, inst_index, block.prim[lane], Vec2(0.0f), 0, SurfaceKind::closed};
+                return true;
+            }
+            case leaf_quads: {
+                const QuadBlock& block = blas.quad_blocks[leaf.index];
+                float t;
+                Vec2 uv;
+                int lane = intersect_quad_block(block, r, t_min, tmax, &t, &uv);
+                if (lane < 0) return false;
+                tmax = t;
+                *hit = {t, inst_index, block.prim[lane], uv, 0, SurfaceKind::planar};
+                return true;
+            }
+            default: {
+                const ItemBlock& block = blas.item_blocks[leaf.index];
+                bool found = false;
+                for (uint32_t prim_index : block.item) {
+                    if (prim_index == ~0u) break;
+                    float t;
+                    Vec2 uv(0.0f);
+                    uint8_t face = 0;
+                    if (!intersect_prim(blas, prim_index, inst_index, r, world_length, t_min, tmax, &t, &uv, &face))
+                        continue;
+                    tmax = t;
+                    *hit = {t, inst_index, prim_index, uv, face, kind_of(blas.prims[prim_index].type)};
+                    found = true;
+                    if constexpr (any_hit) break;
+                }
+                return found;
+            }
+        }
+    });
+}
+
+template <bool any_hit>
+bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, float t_max, Hit* hit) {
     // Unbounded planes first: a plane hit shortens t_max before the BVH is entered.
-    bool any = intersect_planes(planes, ray, t_min, t_max, hit);
+    bool any = intersect_planes(scene.planes, ray, t_min, t_max, hit);
+    if (any_hit && any) return true;
     float world_length = length(ray.direction);
-    any |= traverse_bvh(tlas, ray, t_min, t_max, [&](uint32_t inst_index, float& tmax) {
-        const InstancePrim& inst = instances[inst_index];
-        const Blas& blas = blases[inst.blas];
-        Ray r = to_object(inst, ray);
-        return traverse_bvh(blas.bvh, r, t_min, tmax, [&](uint32_t prim_index, float& tmax2) {
-            float t;
-            Vec2 uv(0.0f);
-            uint8_t face = 0;
-            if (!intersect_prim(blas, prim_index, inst_index, r, world_length, t_min, tmax2, &t, &uv, &face)) return false;
-            tmax2 = t;
-            *hit = {t, inst_index, prim_index, uv, face, kind_of(blas.prims[prim_index].type)};
-            return true;
-        });
+    bool motion = scene.features.motion;
+    any |= traverse_wide_bvh<any_hit>(scene.tlas, ray, t_min, t_max, [&](WideRef leaf, float& tmax) {
+        bool found = false;
+        for (uint32_t inst_index : scene.tlas_blocks[leaf.index].item) {
+            if (inst_index == ~0u) break;
+            const InstancePrim& inst = scene.instances[inst_index];
+            Ray r = to_object(inst, ray);
+            found |= intersect_blas<any_hit>(scene.blases[inst.blas], inst_index, r, world_length, motion, t_min, tmax, hit);
+            if (any_hit && found) break;
+        }
+        return found;
     });
     return any;
+}
+
+}  // namespace
+
+bool CompiledScene::intersect(const Ray& ray, float t_min, float t_max, Hit* hit) const {
+    return intersect_scene<false>(*this, ray, t_min, t_max, hit);
+}
+
+bool CompiledScene::occluded(const Ray& ray, float t_max) const {
+    Hit hit;
+    return intersect_scene<true>(*this, ray, 0.0f, t_max, &hit);
 }
 
 bool CompiledScene::intersect_brute_force(const Ray& ray, float t_min, float t_max, Hit* hit) const {
@@ -344,7 +404,7 @@ public:
 
         std::vector<Aabb> instance_bounds;
         for (const InstancePrim& inst : m_out.instances) {
-            Aabb ob = m_out.blases[inst.blas].bvh.bounds();
+            Aabb ob = m_out.blases[inst.blas].bvh.bounds;
             Aabb wb;
             for (int c = 0; c < 8; ++c) {
                 Vec3 corner((c & 1) ? ob.upper.x : ob.lower.x, (c & 2) ? ob.upper.y : ob.lower.y,
@@ -354,7 +414,13 @@ public:
             instance_bounds.push_back(inst.identity ? ob : wb.padded(0.0f));
             m_out.features.transformed_instances |= !inst.identity;
         }
-        m_out.tlas = build_bvh(instance_bounds);
+        std::vector<uint8_t> kinds(instance_bounds.size(), leaf_items);
+        m_out.tlas = build_wide_bvh(instance_bounds, kinds, [&](uint8_t, std::span<const uint32_t> items) {
+            ItemBlock block;
+            std::copy(items.begin(), items.end(), block.item);
+            m_out.tlas_blocks.push_back(block);
+            return static_cast<uint32_t>(m_out.tlas_blocks.size() - 1);
+        });
         m_out.features.planes = !m_out.planes.empty();
         return std::move(m_out);
     }
@@ -626,9 +692,39 @@ private:
         }
         std::vector<Aabb> bounds;
         bounds.reserve(blas.prims.size());
-        for (const Primitive& prim : blas.prims) bounds.push_back(primitive_bounds(blas, prim, m_time0, m_time1));
-        blas.bvh = build_bvh(bounds);
+        std::vector<uint8_t> kinds;
+        kinds.reserve(blas.prims.size());
+        for (const Primitive& prim : blas.prims) {
+            bounds.push_back(primitive_bounds(blas, prim, m_time0, m_time1));
+            kinds.push_back(prim.type == PrimType::sphere ? leaf_spheres : prim.type == PrimType::quad ? leaf_quads : leaf_items);
+        }
+        blas.bvh = build_wide_bvh(bounds, kinds, [&](uint8_t kind, std::span<const uint32_t> items) {
+            return make_leaf_block(blas, kind, items);
+        });
         return blas;
+    }
+
+    static uint32_t make_leaf_block(Blas& blas, uint8_t kind, std::span<const uint32_t> items) {
+        switch (kind) {
+            case leaf_spheres: {
+                SphereBlock block = SphereBlock::make_empty();
+                for (size_t i = 0; i < items.size(); ++i) block.set(int(i), blas.spheres[blas.prims[items[i]].index], items[i]);
+                blas.sphere_blocks.push_back(block);
+                return static_cast<uint32_t>(blas.sphere_blocks.size() - 1);
+            }
+            case leaf_quads: {
+                QuadBlock block = QuadBlock::make_empty();
+                for (size_t i = 0; i < items.size(); ++i) block.set(int(i), blas.quads[blas.prims[items[i]].index], items[i]);
+                blas.quad_blocks.push_back(block);
+                return static_cast<uint32_t>(blas.quad_blocks.size() - 1);
+            }
+            default: {
+                ItemBlock block;
+                std::copy(items.begin(), items.end(), block.item);
+                blas.item_blocks.push_back(block);
+                return static_cast<uint32_t>(blas.item_blocks.size() - 1);
+            }
+        }
     }
 
     struct GroupInfo {

@@ -4,11 +4,11 @@
 // compile_scene(); immutable while rendering except for the material and texture tables, which an edit may
 // change in place without touching geometry.
 
-#include "accel/bvh.h"
+#include "accel/wide_bvh.h"
 #include "geometry/box.h"
 #include "geometry/plane.h"
-#include "geometry/quad.h"
-#include "geometry/sphere.h"
+#include "geometry/quad_block.h"
+#include "geometry/sphere_block.h"
 #include "material/material.h"
 #include "math/transform.h"
 #include "scene/scene.h"
@@ -29,6 +29,12 @@ struct Primitive {
     float density = 0.0f;  ///< media: extinction per world unit of length
 };
 
+/// Leaf kinds of a BLAS's wide BVH: surface spheres and quads in 4-wide blocks, anything else (boxes, media)
+/// as primitive indices tested one by one. The TLAS's leaves are blocks of instance indices.
+inline constexpr uint8_t leaf_spheres = wide_first_leaf_kind;
+inline constexpr uint8_t leaf_quads = wide_first_leaf_kind + 1;
+inline constexpr uint8_t leaf_items = wide_first_leaf_kind + 2;
+
 /// The primitives of one group in the group's own (object) space, under their BVH.
 struct Blas {
     uint32_t group = 0;  ///< the description group it was built from
@@ -37,7 +43,15 @@ struct Blas {
     std::vector<Sphere> spheres;
     std::vector<QuadPrim> quads;
     std::vector<Aabb> boxes;
-    Bvh bvh;
+    WideBvh bvh;
+    std::vector<SphereBlock> sphere_blocks;  ///< leaves of kind leaf_spheres
+    std::vector<QuadBlock> quad_blocks;  ///< leaves of kind leaf_quads
+    std::vector<ItemBlock> item_blocks;  ///< leaves of kind leaf_items: indices into prims
+    /// Bytes of the BVH and its leaf blocks.
+    size_t bvh_bytes() const {
+        return bvh.nodes.size() * sizeof(WideNode) + sphere_blocks.size() * sizeof(SphereBlock) +
+               quad_blocks.size() * sizeof(QuadBlock) + item_blocks.size() * sizeof(ItemBlock);
+    }
 };
 
 struct InstancePrim {
@@ -101,7 +115,8 @@ public:
     DVec3 render_origin{0.0};  ///< world position of render space's origin
     std::vector<Blas> blases;
     std::vector<InstancePrim> instances;
-    Bvh tlas;
+    WideBvh tlas;
+    std::vector<ItemBlock> tlas_blocks;  ///< the TLAS's leaves: indices into instances
     std::vector<PlanePrim> planes;
     std::vector<Texture> textures;
     std::vector<Image> images;
@@ -114,6 +129,10 @@ public:
     /// Closest intersection of the ray in (t_min, t_max), or false. Spawned rays use t_min = 0: their origins
     /// are offset past the error bound of the point they leave (offset_ray_origin), so no epsilon is needed.
     bool intersect(const Ray& ray, float t_min, float t_max, Hit* hit) const;
+    /// Whether anything lies along the ray in (0, t_max): exactly whether intersect(ray, 0, t_max) finds a
+    /// hit, media included (their decisions hash the ray's key), but stopping at the first one found.
+    /// For shadow rays.
+    bool occluded(const Ray& ray, float t_max) const;
     /// Closest intersection found by testing every primitive, without any BVH: the reference for tests.
     bool intersect_brute_force(const Ray& ray, float t_min, float t_max, Hit* hit) const;
     /// Surface data at a hit of `ray`, in world space, and the material there: the point re-projected onto

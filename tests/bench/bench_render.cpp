@@ -38,7 +38,7 @@ void BM_ClosestHit(benchmark::State& bench) {
     Scene scene = *make_builtin_scene(bench_scenes[bench.range(0)]);
     bench.SetLabel(scene.name);
     CompiledScene compiled = std::move(compile_scene(scene)).value();
-    Aabb bounds = compiled.tlas.bounds();
+    Aabb bounds = compiled.tlas.bounds;
     Rng rng(1, 2);
     std::vector<Ray> rays(4096);
     for (Ray& r : rays) {

@@ -1,0 +1,159 @@
+#pragma once
+// A 4-wide bounding volume hierarchy: each node holds the boxes of up to four children side by side
+// (structure of arrays), so that one SSE slab test tells which of them a ray enters. Collapsed from the
+// binned-SAH binary BVH (accel/bvh.h) by opening the largest child until four are gathered, as Embree's
+// BVH4 and pbrt-v4's wide variants do. A child is an interior node or a leaf; a leaf is one block of up to
+// four items of one kind, which its owner lays out for a 4-wide test (spheres, quads) or tests one by one.
+// Built once; immutable while rendering.
+
+#include "accel/bvh.h"
+#include "math/simd.h"
+
+#include <bit>
+#include <functional>
+
+namespace glint {
+
+/// What a child of a wide node is: nothing, an interior node, or a leaf of an owner-defined kind
+/// (wide_first_leaf_kind and above).
+inline constexpr uint8_t wide_empty = 0;
+inline constexpr uint8_t wide_node = 1;
+inline constexpr uint8_t wide_first_leaf_kind = 2;
+
+/// A child reference: a node index, or for a leaf the owner's index of its block.
+struct WideRef {
+    uint32_t index = 0;
+    uint8_t kind = wide_empty;
+};
+
+struct alignas(64) WideNode {
+    /// Children's boxes, [plane][child]: planes lower x, y, z, then upper x, y, z. An empty slot has an
+    /// empty box (+inf lower, -inf upper), which no ray enters.
+    float bounds[6][4];
+    uint32_t child[4];
+    uint8_t kind[4];
+    /// Bit i set where slot i holds a child. A ray with a NaN component passes every slab test (the NaNs
+    /// are dropped), so the empty slots must be masked out by this rather than by their boxes alone.
+    uint8_t occupied = 0;
+};
+static_assert(sizeof(WideNode) == 128);
+
+struct WideBvh {
+    std::vector<WideNode> nodes;
+    WideRef root;  ///< a leaf when everything fits in one block; then no box is tested before it
+    Aabb bounds;
+    bool empty() const { return root.kind == wide_empty; }
+};
+
+/// A leaf of items tested one by one (instances, boxes, media): their indices, ~0u in unused slots.
+struct ItemBlock {
+    uint32_t item[4] = {~0u, ~0u, ~0u, ~0u};
+};
+
+/// Stores a leaf's items (indices into the build's input, all of `kind`) and returns the leaf's index.
+using MakeWideLeaf = std::function<uint32_t(uint8_t kind, std::span<const uint32_t> items)>;
+
+/// Builds a wide BVH over items with the given bounds and leaf kinds (each >= wide_first_leaf_kind).
+WideBvh build_wide_bvh(std::span<const Aabb> item_bounds, std::span<const uint8_t> item_kinds,
+                       const MakeWideLeaf& make_leaf);
+
+/// A ray prepared for slab tests against wide nodes: origin, reciprocal direction, and for each axis which
+/// plane row is the near one.
+struct WideRay {
+    F4 ox, oy, oz, ix, iy, iz;
+    int near_x, near_y, near_z;  // 0..2 (lower row) or 3..5 (upper row)
+    int far_x, far_y, far_z;  // the other row
+
+    explicit WideRay(const Ray& ray) {
+        Vec3 inv = 1.0f / ray.direction;
+        ox = F4(ray.origin.x), oy = F4(ray.origin.y), oz = F4(ray.origin.z);
+        ix = F4(inv.x), iy = F4(inv.y), iz = F4(inv.z);
+        // By the sign bit, so that a -0 direction (inv = -inf) takes the upper plane as its near one.
+        near_x = std::signbit(inv.x) ? 3 : 0;
+        near_y = std::signbit(inv.y) ? 4 : 1;
+        near_z = std::signbit(inv.z) ? 5 : 2;
+        far_x = near_x ^ 3;  // 0 <-> 3
+        far_y = (near_y + 3) % 6;
+        far_z = (near_z + 3) % 6;
+    }
+};
+
+/// Which of a node's children the ray enters within (t_min, t_max), as bits, and their entry distances.
+/// Planes are chosen near and far by the direction's sign, so a ray lying in a slab's plane gives NaN (0
+/// times infinity) for that plane, which max_or_second / min_or_second drop: the closed slab holds the ray,
+/// as in intersect_aabb(). The exit is widened by 2 ulps (Ize 2013) to stay conservative.
+inline int intersect_wide_node(const WideNode& node, const WideRay& r, float t_min, float t_max, F4* entry) {
+    F4 nx = (F4::load(node.bounds[r.near_x]) - r.ox) * r.ix;
+    F4 ny = (F4::load(node.bounds[r.near_y]) - r.oy) * r.iy;
+    F4 nz = (F4::load(node.bounds[r.near_z]) - r.oz) * r.iz;
+    F4 fx = (F4::load(node.bounds[r.far_x]) - r.ox) * r.ix;
+    F4 fy = (F4::load(node.bounds[r.far_y]) - r.oy) * r.iy;
+    F4 fz = (F4::load(node.bounds[r.far_z]) - r.oz) * r.iz;
+    F4 enter = max_or_second(nx, max_or_second(ny, max_or_second(nz, F4(t_min))));
+    F4 exit = min_or_second(fx, min_or_second(fy, min_or_second(fz, F4(t_max))));
+    *entry = enter;
+    return (enter <= exit * F4(1.00000024f)).bits() & node.occupied;
+}
+
+/// Visits, nearest first, every leaf whose box the ray enters before `t_max`, skipping those that start
+/// beyond a hit already found. `leaf(ref, t_max)` tests one leaf and shortens `t_max` on a closer hit,
+/// returning true then. With `any_hit`, stops at the first leaf that reports a hit. Returns whether any did.
+template <bool any_hit, class Leaf>
+bool traverse_wide_bvh(const WideBvh& bvh, const Ray& ray, float t_min, float& t_max, Leaf&& leaf) {
+    if (bvh.root.kind == wide_empty) return false;
+    if (bvh.root.kind != wide_node) return leaf(bvh.root, t_max);
+    WideRay r(ray);
+    struct Entry {  // no member initialisers: the stack must not be filled on every call
+        float distance;
+        uint32_t index;
+        uint8_t kind;
+        WideRef ref() const { return {index, kind}; }
+    };
+    // Each node pushes at most three entries more than it pops; the binary build bounds the depth by 40 +
+    // log2 of the item count plus three kind splits, so 256 entries cannot overflow.
+    Entry stack[256];
+    int top = 0;
+    bool any = false;
+    WideRef current{0, wide_node};
+    for (;;) {
+        if (current.kind == wide_node) {
+            const WideNode& node = bvh.nodes[current.index];
+            F4 entry;
+            int mask = intersect_wide_node(node, r, t_min, t_max, &entry);
+            alignas(16) float distance[4];
+            _mm_store_ps(distance, entry.v);
+            // Push the children entered, farthest first, so the nearest comes off the stack next.
+            Entry found[4];
+            int n = 0;
+            for (; mask; mask &= mask - 1) {
+                int i = std::countr_zero(static_cast<unsigned>(mask));
+                Entry e{distance[i], node.child[i], node.kind[i]};
+                int j = n++;
+                while (j > 0 && found[j - 1].distance < e.distance) {
+                    found[j] = found[j - 1];
+                    --j;
+                }
+                found[j] = e;
+            }
+            if (n > 0) {
+                for (int i = 0; i < n - 1; ++i) stack[top++] = found[i];
+                current = found[n - 1].ref();
+                continue;
+            }
+        } else if (leaf(current, t_max)) {
+            any = true;
+            if constexpr (any_hit) return true;
+        }
+        // Pop the next entry that starts before the closest hit so far.
+        for (;;) {
+            if (top == 0) return any;
+            const Entry& e = stack[--top];
+            if (e.distance <= t_max * 1.00000024f) {
+                current = e.ref();
+                break;
+            }
+        }
+    }
+}
+
+}  // namespace glint
