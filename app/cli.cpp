@@ -73,6 +73,7 @@ int run_render(const RenderOptions& o) {
     settings.samples_per_pixel = o.spp.value_or(d.samples_per_pixel);
     settings.max_depth = o.depth.value_or(d.max_depth);
     settings.seed = o.seed;
+    settings.generic_kernel = o.generic;
     if (static_cast<int64_t>(settings.width) * settings.height > (int64_t{1} << 28))
         return usage_error("image of " + std::to_string(settings.width) + "x" + std::to_string(settings.height) +
                            " pixels is too large (at most 2^28 pixels)");
@@ -236,30 +237,30 @@ int run_bench(const BenchOptions& o) {
         }
         for (int t : threads)
             if (t <= 0 || t > 1024) return usage_error("--threads: expected counts in 1..1024, got " + std::to_string(t));
-        std::printf("%-12s %9s %4s %5s %7s %5s %8s %8s %8s %10s %11s %12s\n", "scene", "size", "spp", "depth", "threads",
-                    "accel", "build s", "wall s", "cpu s", "samples", "rays", "Mrays/cpu-s");
+        std::printf("%-12s %9s %4s %5s %7s %5s %-11s %8s %8s %8s %10s %11s %12s\n", "scene", "size", "spp", "depth",
+                    "threads", "accel", "kernel", "build s", "wall s", "cpu s", "samples", "rays", "Mrays/cpu-s");
         bool first = true;
         for (const BenchWorkload& w : chosen)
             for (int t : threads) {
-                Result<BenchResult> r = glint::run_bench(w, t);
+                Result<BenchResult> r = glint::run_bench(w, t, o.generic);
                 if (!r) {
                     std::fprintf(stderr, "glint: error: %s: %s\n", w.scene, r.error().c_str());
                     return exit_failure;
                 }
                 char size[32];
                 std::snprintf(size, sizeof size, "%dx%d", w.width, w.height);
-                std::printf("%-12s %9s %4d %5d %7d %5s %8.3f %8.3f %8.3f %10llu %11llu %12.2f\n", w.scene, size,
-                            w.samples_per_pixel, w.max_depth, t, r->accel.c_str(), r->build_seconds, r->wall_seconds,
+                std::printf("%-12s %9s %4d %5d %7d %5s %-11s %8.3f %8.3f %8.3f %10llu %11llu %12.2f\n", w.scene, size,
+                            w.samples_per_pixel, w.max_depth, t, r->accel.c_str(), r->kernel.c_str(), r->build_seconds, r->wall_seconds,
                             r->cpu_seconds, static_cast<unsigned long long>(r->samples),
                             static_cast<unsigned long long>(r->rays), r->mrays_per_cpu_second());
                 std::fflush(stdout);
                 std::snprintf(line, sizeof line,
                               "%s  {\"scene\": \"%s\", \"width\": %d, \"height\": %d, \"spp\": %d, \"depth\": %d, "
-                              "\"threads\": %d, \"accel\": \"%s\", \"integrator\": \"%s\", \"build_s\": %.6g, "
+                              "\"threads\": %d, \"accel\": \"%s\", \"integrator\": \"%s\", \"kernel\": \"%s\", \"build_s\": %.6g, "
                               "\"wall_s\": %.6g, \"cpu_s\": %.6g, \"samples\": %llu, \"rays\": %llu, "
                               "\"mrays_per_cpu_s\": %.6g}",
                               first ? "" : ",\n", w.scene, w.width, w.height, w.samples_per_pixel, w.max_depth, t,
-                              r->accel.c_str(), r->integrator.c_str(), r->build_seconds, r->wall_seconds, r->cpu_seconds,
+                              r->accel.c_str(), r->integrator.c_str(), r->kernel.c_str(), r->build_seconds, r->wall_seconds, r->cpu_seconds,
                               static_cast<unsigned long long>(r->samples), static_cast<unsigned long long>(r->rays),
                               r->mrays_per_cpu_second());
                 rows += line;

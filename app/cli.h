@@ -18,6 +18,7 @@ struct RenderOptions {
     std::string out;
     std::optional<int> width, height, spp, depth, threads;
     uint64_t seed = 0;
+    bool generic = false;  ///< --generic: the unspecialised kernel
 };
 
 struct ExportOptions {
@@ -42,6 +43,7 @@ struct BenchOptions {
     std::string accel = "bvh";
     std::string json;
     std::optional<long long> build;  ///< --build N: the BVH build benchmark instead
+    bool generic = false;  ///< --generic: the unspecialised kernel
 };
 
 int run_scenes();

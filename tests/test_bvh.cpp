@@ -124,12 +124,12 @@ void collect_leaves(const WideBvh& bvh, WideRef ref, std::vector<Aabb> path, std
     const WideNode& node = bvh.nodes[ref.index];
     for (int i = 0; i < 4; ++i) {
         bool occupied = node.occupied & (1 << i);
-        EXPECT_EQ(occupied, node.kind[i] != wide_empty);
+        EXPECT_EQ(occupied, node.ref(i).kind != wide_empty);
         if (!occupied) continue;
         std::vector<Aabb> p = path;
         p.push_back(Aabb{Vec3(node.bounds[0][i], node.bounds[1][i], node.bounds[2][i]),
                          Vec3(node.bounds[3][i], node.bounds[4][i], node.bounds[5][i])});
-        collect_leaves(bvh, {node.child[i], node.kind[i]}, p, out);
+        collect_leaves(bvh, node.ref(i), p, out);
     }
 }
 
@@ -219,7 +219,7 @@ TEST(WideBvh, NodeTestMatchesTheScalarSlabTestAndKeepsRaysInAFacePlane) {
             Vec3 c = random_vec(rng, -5, 5);
             boxes[i] = Aabb{c, c + random_vec(rng, 0, 4)};
             for (int a = 0; a < 3; ++a) node.bounds[a][i] = boxes[i].lower[a], node.bounds[3 + a][i] = boxes[i].upper[a];
-            node.kind[i] = wide_first_leaf_kind;
+            node.child[i] = pack_wide_ref({0, wide_first_leaf_kind});
         }
         node.occupied = 0xf;
         Ray ray;

@@ -1,4 +1,5 @@
 #include "test_util.h"
+#include <cstring>
 
 #include "render/render.h"
 #include "scene/builtin_scenes.h"
@@ -170,4 +171,62 @@ TEST(BuiltinScenes, FeatureMaskSaysWhatEachSceneUses) {
     EXPECT_FALSE(smoke.planes || smoke.image_textures || smoke.noise_textures);
     EXPECT_TRUE(compile_ok(*make_builtin_scene("earth")).features.image_textures);
     EXPECT_TRUE(compile_ok(*make_builtin_scene("perlin-spheres")).features.noise_textures);
+}
+
+TEST(BuiltinScenes, KernelMaskNamesTheCodeEachSceneNeeds) {
+    EXPECT_EQ(compile_ok(*make_builtin_scene("cover")).features.kernel_mask(), 0u);
+    EXPECT_EQ(compile_ok(*make_builtin_scene("bouncing-spheres")).features.kernel_mask(),
+              kernel_feature::motion | kernel_feature::textures);  // its ground is a checker
+    EXPECT_EQ(compile_ok(*make_builtin_scene("cornell-box")).features.kernel_mask(),
+              kernel_feature::emission | kernel_feature::transforms);
+    EXPECT_EQ(compile_ok(*make_builtin_scene("final")).features.kernel_mask(), kernel_feature::all);
+}
+
+namespace {
+
+std::vector<float> render_pixels(const CompiledScene& c, const Scene& s, bool generic, int width, int spp) {
+    RenderSettings settings;
+    settings.width = width;
+    settings.height = width * 3 / 4;
+    settings.samples_per_pixel = spp;
+    settings.max_depth = 8;
+    settings.generic_kernel = generic;
+    RenderState state = make_render_state(settings);
+    ThreadPool pool(2);
+    render_pass(pool, c, make_camera(s.camera, settings.width, settings.height, c.render_origin), settings, state, spp);
+    std::vector<float> px;
+    for (int y = 0; y < settings.height; ++y)
+        for (int x = 0; x < settings.width; ++x) {
+            Color m = state.film.mean(x, y);
+            px.insert(px.end(), {m.r, m.g, m.b});
+        }
+    return px;
+}
+
+}  // namespace
+
+TEST(Kernels, EverySceneRendersTheSameBitsWithItsSpecialisedAndTheGenericKernel) {
+    for (const BuiltinScene& b : builtin_scenes()) {
+        Scene s = *make_builtin_scene(b.name);
+        CompiledScene c = compile_ok(s);
+        std::vector<float> specialised = render_pixels(c, s, false, 32, 2), generic = render_pixels(c, s, true, 32, 2);
+        ASSERT_EQ(specialised.size(), generic.size());
+        size_t differing = 0;
+        for (size_t i = 0; i < generic.size(); ++i) differing += std::memcmp(&specialised[i], &generic[i], sizeof(float)) != 0;
+        EXPECT_EQ(differing, 0u) << b.name << " (kernel mask " << c.features.kernel_mask() << ")";
+    }
+}
+
+TEST(Kernels, AMaterialEditedIntoALightSwitchesTheSceneToAKernelWithEmission) {
+    Scene s = *make_builtin_scene("cover");
+    CompiledScene c = compile_ok(s);
+    ASSERT_FALSE(c.features.emission);
+    std::vector<float> before = render_pixels(c, s, false, 16, 1);
+    // The edit the viewer makes: the material table replaced in place, nothing recompiled.
+    c.materials[0].type = MaterialType::diffuse_light;
+    c.refresh_material_features();
+    EXPECT_TRUE(c.features.emission);
+    std::vector<float> after = render_pixels(c, s, false, 16, 1), generic = render_pixels(c, s, true, 16, 1);
+    EXPECT_EQ(after, generic);
+    EXPECT_NE(after, before);
 }

@@ -92,6 +92,7 @@ void RenderWorker::run() {
                 // Apply the job to the scene the worker owns: tables in place, nothing rebuilt.
                 job.scene->materials = job.materials;
                 job.scene->textures = job.textures;
+                job.scene->refresh_material_features();  // a material may have become a light: pick its kernel
                 for (const RenderJob::Density& d : job.densities) job.scene->set_object_density(d.group, d.object, d.density);
                 if (!pool || pool->thread_count() != job.threads) pool = std::make_unique<ThreadPool>(job.threads);
                 // The accumulation is cleared just before the first full pass, so the first preview is not

@@ -44,9 +44,7 @@ public:
             }
         }
         for (int i = 0; i < n; ++i) {
-            WideRef ref = collapse(children[i]);
-            slots.child[i] = ref.index;
-            slots.kind[i] = ref.kind;
+            slots.child[i] = pack_wide_ref(collapse(children[i]));
             slots.occupied |= static_cast<uint8_t>(1u << i);
         }
         m_wide.nodes[wide_index] = slots;

@@ -26,15 +26,24 @@ struct WideRef {
     uint8_t kind = wide_empty;
 };
 
+/// A child reference packed into one word, as nodes and the traversal stack hold it: kind in the top four
+/// bits, index below (so at most 2^28 nodes or blocks; build_wide_bvh checks).
+inline constexpr uint32_t wide_index_bits = 28;
+inline constexpr uint32_t wide_index_limit = 1u << wide_index_bits;
+inline uint32_t pack_wide_ref(WideRef r) { return static_cast<uint32_t>(r.kind) << wide_index_bits | r.index; }
+inline WideRef unpack_wide_ref(uint32_t packed) {
+    return {packed & (wide_index_limit - 1), static_cast<uint8_t>(packed >> wide_index_bits)};
+}
+
 struct alignas(64) WideNode {
     /// Children's boxes, [plane][child]: planes lower x, y, z, then upper x, y, z. An empty slot has an
     /// empty box (+inf lower, -inf upper), which no ray enters.
     float bounds[6][4];
-    uint32_t child[4];
-    uint8_t kind[4];
+    uint32_t child[4];  ///< packed references (pack_wide_ref); 0 (wide_empty) in an empty slot
     /// Bit i set where slot i holds a child. A ray with a NaN component passes every slab test (the NaNs
     /// are dropped), so the empty slots must be masked out by this rather than by their boxes alone.
     uint8_t occupied = 0;
+    WideRef ref(int i) const { return unpack_wide_ref(child[i]); }
 };
 static_assert(sizeof(WideNode) == 128);
 
@@ -54,6 +63,8 @@ struct ItemBlock {
 using MakeWideLeaf = std::function<uint32_t(uint8_t kind, std::span<const uint32_t> items)>;
 
 /// Builds a wide BVH over items with the given bounds and leaf kinds (each >= wide_first_leaf_kind).
+/// Precondition: fewer than wide_index_limit items (compile_scene() refuses bigger groups), so that every
+/// node and leaf index fits its packed reference.
 WideBvh build_wide_bvh(std::span<const Aabb> item_bounds, std::span<const uint8_t> item_kinds,
                        const MakeWideLeaf& make_leaf);
 
@@ -64,7 +75,7 @@ struct WideRay {
     int near_x, near_y, near_z;  // 0..2 (lower row) or 3..5 (upper row)
     int far_x, far_y, far_z;  // the other row
 
-    explicit WideRay(const Ray& ray) {
+    explicit GLINT_HOT_INLINE WideRay(const Ray& ray) {
         Vec3 inv = 1.0f / ray.direction;
         ox = F4(ray.origin.x), oy = F4(ray.origin.y), oz = F4(ray.origin.z);
         ix = F4(inv.x), iy = F4(inv.y), iz = F4(inv.z);
@@ -82,7 +93,7 @@ struct WideRay {
 /// Planes are chosen near and far by the direction's sign, so a ray lying in a slab's plane gives NaN (0
 /// times infinity) for that plane, which max_or_second / min_or_second drop: the closed slab holds the ray,
 /// as in intersect_aabb(). The exit is widened by 2 ulps (Ize 2013) to stay conservative.
-inline int intersect_wide_node(const WideNode& node, const WideRay& r, float t_min, float t_max, F4* entry) {
+GLINT_HOT_INLINE int intersect_wide_node(const WideNode& node, const WideRay& r, float t_min, float t_max, F4* entry) {
     F4 nx = (F4::load(node.bounds[r.near_x]) - r.ox) * r.ix;
     F4 ny = (F4::load(node.bounds[r.near_y]) - r.oy) * r.iy;
     F4 nz = (F4::load(node.bounds[r.near_z]) - r.oz) * r.iz;
@@ -105,42 +116,51 @@ bool traverse_wide_bvh(const WideBvh& bvh, const Ray& ray, float t_min, float& t
     WideRay r(ray);
     struct Entry {  // no member initialisers: the stack must not be filled on every call
         float distance;
-        uint32_t index;
-        uint8_t kind;
-        WideRef ref() const { return {index, kind}; }
+        uint32_t child;
     };
     // Each node pushes at most three entries more than it pops; the binary build bounds the depth by 40 +
     // log2 of the item count plus three kind splits, so 256 entries cannot overflow.
     Entry stack[256];
     int top = 0;
     bool any = false;
-    WideRef current{0, wide_node};
+    constexpr uint32_t node_kind = wide_node;
+    uint32_t current = pack_wide_ref({0, wide_node});
     for (;;) {
-        if (current.kind == wide_node) {
-            const WideNode& node = bvh.nodes[current.index];
+        if ((current >> wide_index_bits) == node_kind) {
+            const WideNode& node = bvh.nodes[current & (wide_index_limit - 1)];
             F4 entry;
             int mask = intersect_wide_node(node, r, t_min, t_max, &entry);
-            alignas(16) float distance[4];
-            _mm_store_ps(distance, entry.v);
-            // Push the children entered, farthest first, so the nearest comes off the stack next.
-            Entry found[4];
-            int n = 0;
-            for (; mask; mask &= mask - 1) {
-                int i = std::countr_zero(static_cast<unsigned>(mask));
-                Entry e{distance[i], node.child[i], node.kind[i]};
-                int j = n++;
-                while (j > 0 && found[j - 1].distance < e.distance) {
-                    found[j] = found[j - 1];
-                    --j;
+            if (mask != 0) {
+                int i0 = std::countr_zero(static_cast<unsigned>(mask));
+                mask &= mask - 1;
+                if (mask == 0) {  // one child entered: no order to find
+                    current = node.child[i0];
+                    continue;
                 }
-                found[j] = e;
-            }
-            if (n > 0) {
+                alignas(16) float distance[4];
+                _mm_store_ps(distance, entry.v);
+                int i1 = std::countr_zero(static_cast<unsigned>(mask));
+                mask &= mask - 1;
+                if (mask == 0) {  // two: the nearer next, the other on the stack
+                    if (distance[i1] < distance[i0]) std::swap(i0, i1);
+                    stack[top++] = {distance[i1], node.child[i1]};
+                    current = node.child[i0];
+                    continue;
+                }
+                // Three or four: sorted onto the stack farthest first, so the nearest comes off next.
+                Entry found[4] = {{distance[i0], node.child[i0]}, {distance[i1], node.child[i1]}};
+                int n = 2;
+                for (; mask; mask &= mask - 1) {
+                    int i = std::countr_zero(static_cast<unsigned>(mask));
+                    found[n++] = {distance[i], node.child[i]};
+                }
+                for (int a = 1; a < n; ++a)
+                    for (int b = a; b > 0 && found[b - 1].distance < found[b].distance; --b) std::swap(found[b - 1], found[b]);
                 for (int i = 0; i < n - 1; ++i) stack[top++] = found[i];
-                current = found[n - 1].ref();
+                current = found[n - 1].child;
                 continue;
             }
-        } else if (leaf(current, t_max)) {
+        } else if (leaf(unpack_wide_ref(current), t_max)) {
             any = true;
             if constexpr (any_hit) return true;
         }
@@ -149,7 +169,7 @@ bool traverse_wide_bvh(const WideBvh& bvh, const Ray& ray, float t_min, float& t
             if (top == 0) return any;
             const Entry& e = stack[--top];
             if (e.distance <= t_max * 1.00000024f) {
-                current = e.ref();
+                current = e.child;
                 break;
             }
         }

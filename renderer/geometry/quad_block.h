@@ -31,7 +31,7 @@ struct alignas(16) QuadBlock {
 /// The lane of the nearest quad of the block that the ray meets in (t_min, t_max), or -1, with its
 /// distance in `t` and (a, b) coordinates in `uv`. Computes exactly what intersect_quad() does for each quad;
 /// a tie goes to the lower lane.
-inline int intersect_quad_block(const QuadBlock& k, const Ray& ray, float t_min, float t_max, float* t, Vec2* uv) {
+GLINT_HOT_INLINE int intersect_quad_block(const QuadBlock& k, const Ray& ray, float t_min, float t_max, float* t, Vec2* uv) {
     V4 n{F4::load(k.nx), F4::load(k.ny), F4::load(k.nz)};
     V4 d{F4(ray.direction.x), F4(ray.direction.y), F4(ray.direction.z)};
     V4 o{F4(ray.origin.x), F4(ray.origin.y), F4(ray.origin.z)};

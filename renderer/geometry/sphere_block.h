@@ -29,7 +29,7 @@ struct alignas(16) SphereBlock {
 /// goes to the lower lane, as a scalar loop over the lanes would. `motion` false skips the motion terms,
 /// which for a static sphere (motion 0) changes nothing: c + time * 0 is c.
 template <bool motion>
-inline int intersect_sphere_block(const SphereBlock& s, const Ray& ray, float t_min, float t_max, float* t) {
+GLINT_HOT_INLINE int intersect_sphere_block(const SphereBlock& s, const Ray& ray, float t_min, float t_max, float* t) {
     V4 c{F4::load(s.cx), F4::load(s.cy), F4::load(s.cz)};
     if constexpr (motion) {
         F4 time(ray.time);

@@ -3,10 +3,17 @@
 #include "geometry/spawn.h"
 
 #include <algorithm>
+#include <array>
+#include <utility>
 
 namespace glint {
 
-Color trace_path(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng, PathStats* stats) {
+namespace {
+
+template <uint32_t K>
+Color trace_path_kernel(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng, PathStats* stats) {
+    constexpr bool emission = (K & kernel_feature::emission) != 0;
+    constexpr bool textures = (K & kernel_feature::textures) != 0;
     Color radiance(0.0f), throughput(1.0f);
     TextureResources resources = scene.texture_resources();
     // The primitive the current ray left and whether any hit of it now would be a self-intersection.
@@ -17,7 +24,7 @@ Color trace_path(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng, P
     for (; depth < max_depth; ++depth) {
         ray.key = rng.next_u32();
         Hit hit;
-        if (!scene.intersect(ray, 0.0f, infinity, &hit)) {
+        if (!scene.intersect_kernel<K>(ray, 0.0f, infinity, &hit)) {
             radiance += throughput * scene.eval_background(ray.direction);
             break;
         }
@@ -26,11 +33,17 @@ Color trace_path(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng, P
         ShadingPoint sp = scene.shading_point(ray, hit, &material_index);
         const Material& material = scene.materials[material_index];
         Color value(1.0f);
-        if (material_uses_texture(material))
-            value = eval_texture(scene.textures[material.texture], resources, sp.uv, sp.p);
-        if (material.type == MaterialType::diffuse_light) {
+        if (material_uses_texture(material)) {
+            const Texture& texture = scene.textures[material.texture];
+            if constexpr (textures)
+                value = eval_texture(texture, resources, sp.uv, sp.p);
+            else
+                value = texture.color;  // every texture a material reads is a solid colour
+        }
+        if constexpr (emission) {
+            // Every hit adds its material's emission, 0 for anything but a light, which ends the path.
             radiance += throughput * eval_emission(material, value, sp.front_face);
-            break;
+            if (material.type == MaterialType::diffuse_light) break;
         }
         Scatter scatter;
         if (!sample_scatter(material, value, ray.direction, sp, rng, &scatter)) break;
@@ -51,6 +64,20 @@ Color trace_path(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng, P
         stats->self_hits += self_hits;
     }
     return radiance;
+}
+
+template <uint32_t... K>
+constexpr std::array<PathKernel, sizeof...(K)> make_kernel_table(std::integer_sequence<uint32_t, K...>) {
+    return {&trace_path_kernel<K>...};
+}
+constexpr auto path_kernels = make_kernel_table(std::make_integer_sequence<uint32_t, kernel_feature::count>{});
+
+}  // namespace
+
+PathKernel select_path_kernel(uint32_t mask) { return path_kernels[mask & kernel_feature::all]; }
+
+Color trace_path(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng, PathStats* stats) {
+    return select_path_kernel(scene.features.kernel_mask())(scene, ray, max_depth, rng, stats);
 }
 
 }  // namespace glint

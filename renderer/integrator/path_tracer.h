@@ -19,4 +19,10 @@ struct PathStats {
 /// `stats`, when given, is added to.
 Color trace_path(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng, PathStats* stats = nullptr);
 
+/// trace_path() compiled for a set of kernel_feature bits: exact for scenes whose kernel_mask() lies within
+/// them, and bit for bit what the generic kernel (kernel_feature::all) computes for those scenes.
+using PathKernel = Color (*)(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng, PathStats* stats);
+/// The kernel for exactly the features `mask` (kernel_feature bits).
+PathKernel select_path_kernel(uint32_t mask);
+
 }  // namespace glint

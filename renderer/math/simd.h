@@ -8,6 +8,10 @@
 
 #include <cstdint>
 
+/// For the small functions of the traversal's inner loop: with a kernel compiled per feature set, GCC's
+/// inlining budget runs out before them, and a call per node or leaf costs a tenth of the traversal.
+#define GLINT_HOT_INLINE inline __attribute__((always_inline))
+
 namespace glint {
 
 struct Mask4;

@@ -48,7 +48,7 @@ TimedRender render_timed(ThreadPool& pool, const CameraDesc& camera_desc, const 
     return r;
 }
 
-Result<BenchResult> run_bench(const BenchWorkload& w, int threads) {
+Result<BenchResult> run_bench(const BenchWorkload& w, int threads, bool generic_kernel) {
     std::optional<Scene> scene = make_builtin_scene(w.scene);
     if (!scene) return Error{std::string("unknown scene '") + w.scene + "'"};
     BenchResult r;
@@ -65,6 +65,8 @@ Result<BenchResult> run_bench(const BenchWorkload& w, int threads) {
     settings.samples_per_pixel = w.samples_per_pixel;
     settings.max_depth = w.max_depth;
     settings.seed = 0;
+    settings.generic_kernel = generic_kernel;
+    r.kernel = generic_kernel ? "generic" : "specialised";
     ThreadPool pool(threads);
     TimedRender timed = render_timed(pool, scene->camera, *compiled, settings);
     r.wall_seconds = timed.wall_seconds;

@@ -28,6 +28,7 @@ struct BenchResult {
     int threads = 1;
     std::string accel = "bvh";
     std::string integrator = "books";
+    std::string kernel = "specialised";  ///< or "generic" (RenderSettings::generic_kernel)
     double build_seconds = 0;  ///< compile_scene: validation, BLAS and TLAS builds
     double wall_seconds = 0, cpu_seconds = 0;  ///< of the render alone
     uint64_t samples = 0;
@@ -45,7 +46,7 @@ TimedRender render_timed(ThreadPool& pool, const CameraDesc& camera, const Compi
                          const RenderSettings& settings);
 
 /// Compiles and renders a workload with seed 0 on `threads` threads.
-Result<BenchResult> run_bench(const BenchWorkload& workload, int threads);
+Result<BenchResult> run_bench(const BenchWorkload& workload, int threads, bool generic_kernel = false);
 
 struct BuildBenchResult {
     size_t primitives = 0;

@@ -10,13 +10,17 @@ namespace {
 constexpr int tile_size = 16;
 
 /// One radiance sample of pixel (x, y): every random decision comes from (seed, pixel, sample index).
-Color sample_pixel(const CompiledScene& scene, const Camera& camera, const RenderSettings& settings, int x, int y,
-                   uint64_t pixel, uint64_t sample, PathStats* stats) {
+Color sample_pixel(PathKernel kernel, const CompiledScene& scene, const Camera& camera, const RenderSettings& settings,
+                   int x, int y, uint64_t pixel, uint64_t sample, PathStats* stats) {
     Rng rng = make_sample_rng(settings.seed, pixel, sample);
     Vec2 film_pos(static_cast<float>(x) + rng.next_float(), static_cast<float>(y) + rng.next_float());
     Vec2 lens(rng.next_float(), rng.next_float());
     float time = rng.next_float();
-    return trace_path(scene, generate_ray(camera, film_pos, lens, time), settings.max_depth, rng, stats);
+    return kernel(scene, generate_ray(camera, film_pos, lens, time), settings.max_depth, rng, stats);
+}
+
+PathKernel kernel_for(const CompiledScene& scene, const RenderSettings& settings) {
+    return select_path_kernel(settings.generic_kernel ? kernel_feature::all : scene.features.kernel_mask());
 }
 
 }  // namespace
@@ -42,6 +46,7 @@ bool render_pass(ThreadPool& pool, const CompiledScene& scene, const Camera& cam
     std::atomic<int> tiles_done{0};
     std::atomic<uint64_t> self_hits{0};
     std::mutex progress_mutex;
+    const PathKernel kernel = kernel_for(scene, settings);
 
     pool.parallel_for(tile_count, [&](int tile) {
         if (cancelled.load(std::memory_order_relaxed)) return;
@@ -56,7 +61,7 @@ bool render_pass(ThreadPool& pool, const CompiledScene& scene, const Camera& cam
             for (int x = x0; x < x1; ++x) {
                 uint64_t pixel = static_cast<uint64_t>(y) * film.width() + x;
                 for (int s = first; s < first + count; ++s)
-                    film.add_sample(x, y, sample_pixel(scene, camera, settings, x, y, pixel, static_cast<uint64_t>(s), &stats));
+                    film.add_sample(x, y, sample_pixel(kernel, scene, camera, settings, x, y, pixel, static_cast<uint64_t>(s), &stats));
             }
         if (control.rays) *control.rays += stats.rays;
         self_hits += stats.self_hits;
@@ -78,6 +83,7 @@ bool render_preview(ThreadPool& pool, const CompiledScene& scene, const Camera& 
     const int blocks_x = (w + block - 1) / block, blocks_y = (h + block - 1) / block;
     rgb.resize(static_cast<size_t>(blocks_x) * blocks_y * 3);
     std::atomic<bool> cancelled{false};
+    const PathKernel kernel = kernel_for(scene, settings);
     pool.parallel_for(blocks_y, [&](int by) {
         if (control.cancel && control.cancel->load(std::memory_order_relaxed)) {
             cancelled = true;
@@ -88,7 +94,7 @@ bool render_preview(ThreadPool& pool, const CompiledScene& scene, const Camera& 
             int x0 = bx * block, y0 = by * block;
             int x1 = std::min(x0 + block, w), y1 = std::min(y0 + block, h);
             int cx = (x0 + x1 - 1) / 2, cy = (y0 + y1 - 1) / 2;
-            Color c = sample_pixel(scene, camera, settings, cx, cy, static_cast<uint64_t>(cy) * w + cx, 0, &stats);
+            Color c = sample_pixel(kernel, scene, camera, settings, cx, cy, static_cast<uint64_t>(cy) * w + cx, 0, &stats);
             if (!is_finite(c)) c = Color(0.0f);
             float* px = rgb.data() + (static_cast<size_t>(by) * blocks_x + bx) * 3;
             px[0] = c.r;

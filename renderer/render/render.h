@@ -19,6 +19,9 @@ struct RenderSettings {
     int samples_per_pixel = 100;  ///< target for a whole render
     int max_depth = 50;  ///< path segments per sample
     uint64_t seed = 0;  ///< every random decision derives from (seed, pixel, sample index)
+    /// Trace with the generic kernel, which runs every feature's code, instead of the one compiled for the
+    /// scene's features (CompiledScene::features). The image is the same; only the speed differs.
+    bool generic_kernel = false;
 };
 
 /// Accumulated samples of one image: `samples` per pixel so far, all pixels alike after a completed pass.

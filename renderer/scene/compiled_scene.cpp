@@ -98,17 +98,19 @@ bool intersect_planes(const std::vector<PlanePrim>& planes, const Ray& ray, floa
 
 namespace {
 
-/// The nearest hit in one BLAS of a ray in its object space, or with `any_hit` the first found.
-template <bool any_hit>
-bool intersect_blas(const Blas& blas, uint32_t inst_index, const Ray& r, float world_length, bool motion, float t_min,
-                    float& t_max, Hit* hit) {
+/// The nearest hit in one BLAS of a ray in its object space, or with `any_hit` the first found; K holds
+/// the kernel_feature bits compiled in.
+template <bool any_hit, uint32_t K>
+bool intersect_blas(const Blas& blas, uint32_t inst_index, const Ray& r, float world_length, float t_min, float& t_max,
+                    Hit* hit) {
+    constexpr bool motion = (K & kernel_feature::motion) != 0;
+    constexpr bool media = (K & kernel_feature::media) != 0;
     return traverse_wide_bvh<any_hit>(blas.bvh, r, t_min, t_max, [&](WideRef leaf, float& tmax) {
         switch (leaf.kind) {
             case leaf_spheres: {
                 const SphereBlock& block = blas.sphere_blocks[leaf.index];
                 float t;
-                int lane = motion ? intersect_sphere_block<true>(block, r, t_min, tmax, &t)
-                                  : intersect_sphere_block<false>(block, r, t_min, tmax, &t);
+                int lane = intersect_sphere_block<motion>(block, r, t_min, tmax, &t);
                 if (lane < 0) return false;
                 tmax = t;
                 *hit = {t, inst_index, block.prim[lane], Vec2(0.0f), 0, SurfaceKind::closed};
@@ -132,8 +134,14 @@ bool intersect_blas(const Blas& blas, uint32_t inst_index, const Ray& r, float w
                     float t;
                     Vec2 uv(0.0f);
                     uint8_t face = 0;
-                    if (!intersect_prim(blas, prim_index, inst_index, r, world_length, t_min, tmax, &t, &uv, &face))
-                        continue;
+                    if constexpr (media) {
+                        if (!intersect_prim(blas, prim_index, inst_index, r, world_length, t_min, tmax, &t, &uv, &face))
+                            continue;
+                    } else {  // without media, the leaves tested one by one hold boxes only
+                        int f;
+                        if (!intersect_box(blas.boxes[blas.prims[prim_index].index], r, t_min, tmax, &t, &f)) continue;
+                        face = static_cast<uint8_t>(f);
+                    }
                     tmax = t;
                     *hit = {t, inst_index, prim_index, uv, face, kind_of(blas.prims[prim_index].type)};
                     found = true;
@@ -145,20 +153,24 @@ bool intersect_blas(const Blas& blas, uint32_t inst_index, const Ray& r, float w
     });
 }
 
-template <bool any_hit>
+template <bool any_hit, uint32_t K>
 bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, float t_max, Hit* hit) {
     // Unbounded planes first: a plane hit shortens t_max before the BVH is entered.
     bool any = intersect_planes(scene.planes, ray, t_min, t_max, hit);
     if (any_hit && any) return true;
-    float world_length = length(ray.direction);
-    bool motion = scene.features.motion;
+    // Only media read the ray's length in world units (their density is per world unit).
+    float world_length = (K & kernel_feature::media) ? length(ray.direction) : 1.0f;
     any |= traverse_wide_bvh<any_hit>(scene.tlas, ray, t_min, t_max, [&](WideRef leaf, float& tmax) {
         bool found = false;
         for (uint32_t inst_index : scene.tlas_blocks[leaf.index].item) {
             if (inst_index == ~0u) break;
             const InstancePrim& inst = scene.instances[inst_index];
-            Ray r = to_object(inst, ray);
-            found |= intersect_blas<any_hit>(scene.blases[inst.blas], inst_index, r, world_length, motion, t_min, tmax, hit);
+            if constexpr ((K & kernel_feature::transforms) != 0) {
+                Ray r = to_object(inst, ray);
+                found |= intersect_blas<any_hit, K>(scene.blases[inst.blas], inst_index, r, world_length, t_min, tmax, hit);
+            } else {
+                found |= intersect_blas<any_hit, K>(scene.blases[inst.blas], inst_index, ray, world_length, t_min, tmax, hit);
+            }
             if (any_hit && found) break;
         }
         return found;
@@ -169,12 +181,36 @@ bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, fl
 }  // namespace
 
 bool CompiledScene::intersect(const Ray& ray, float t_min, float t_max, Hit* hit) const {
-    return intersect_scene<false>(*this, ray, t_min, t_max, hit);
+    return intersect_scene<false, kernel_feature::all>(*this, ray, t_min, t_max, hit);
 }
+
+template <uint32_t K>
+bool CompiledScene::intersect_kernel(const Ray& ray, float t_min, float t_max, Hit* hit) const {
+    return intersect_scene<false, K>(*this, ray, t_min, t_max, hit);
+}
+
+// One kernel per subset of kernel_feature bits (kernel_feature::count of them), for select_path_kernel().
+#define GLINT_INTERSECT_KERNEL(K) template bool CompiledScene::intersect_kernel<K>(const Ray&, float, float, Hit*) const;
+GLINT_INTERSECT_KERNEL(0) GLINT_INTERSECT_KERNEL(1) GLINT_INTERSECT_KERNEL(2) GLINT_INTERSECT_KERNEL(3) GLINT_INTERSECT_KERNEL(4) GLINT_INTERSECT_KERNEL(5) GLINT_INTERSECT_KERNEL(6) GLINT_INTERSECT_KERNEL(7)
+GLINT_INTERSECT_KERNEL(8) GLINT_INTERSECT_KERNEL(9) GLINT_INTERSECT_KERNEL(10) GLINT_INTERSECT_KERNEL(11) GLINT_INTERSECT_KERNEL(12) GLINT_INTERSECT_KERNEL(13) GLINT_INTERSECT_KERNEL(14) GLINT_INTERSECT_KERNEL(15)
+GLINT_INTERSECT_KERNEL(16) GLINT_INTERSECT_KERNEL(17) GLINT_INTERSECT_KERNEL(18) GLINT_INTERSECT_KERNEL(19) GLINT_INTERSECT_KERNEL(20) GLINT_INTERSECT_KERNEL(21) GLINT_INTERSECT_KERNEL(22) GLINT_INTERSECT_KERNEL(23)
+GLINT_INTERSECT_KERNEL(24) GLINT_INTERSECT_KERNEL(25) GLINT_INTERSECT_KERNEL(26) GLINT_INTERSECT_KERNEL(27) GLINT_INTERSECT_KERNEL(28) GLINT_INTERSECT_KERNEL(29) GLINT_INTERSECT_KERNEL(30) GLINT_INTERSECT_KERNEL(31)
+#undef GLINT_INTERSECT_KERNEL
+static_assert(kernel_feature::count == 32, "instantiate a kernel for every subset");
 
 bool CompiledScene::occluded(const Ray& ray, float t_max) const {
     Hit hit;
-    return intersect_scene<true>(*this, ray, 0.0f, t_max, &hit);
+    return intersect_scene<true, kernel_feature::all>(*this, ray, 0.0f, t_max, &hit);
+}
+
+void CompiledScene::refresh_material_features() {
+    features.emission = false;
+    features.patterned_materials = false;
+    for (const Material& m : materials) {
+        features.emission |= m.type == MaterialType::diffuse_light;
+        if (material_uses_texture(m) && m.texture < textures.size())
+            features.patterned_materials |= textures[m.texture].type != TextureType::solid;
+    }
 }
 
 bool CompiledScene::intersect_brute_force(const Ray& ray, float t_min, float t_max, Hit* hit) const {
@@ -422,6 +458,7 @@ public:
             return static_cast<uint32_t>(m_out.tlas_blocks.size() - 1);
         });
         m_out.features.planes = !m_out.planes.empty();
+        m_out.refresh_material_features();
         return std::move(m_out);
     }
 
@@ -563,6 +600,9 @@ private:
         if (m_group_info.empty()) m_group_info.resize(m_scene.groups.size());
         GroupInfo& info = m_group_info[group_index];
         if (!info.checked) {
+            if (group.objects.size() >= wide_index_limit)
+                return fail(group_where + ": " + std::to_string(group.objects.size()) + " objects; at most " +
+                            std::to_string(wide_index_limit - 1) + " fit one group's BVH");
             for (size_t i = 0; i < group.objects.size(); ++i) {
                 const Object& object = group.objects[i];
                 if (!check_object(object, group_where + " object " + std::to_string(i))) return false;

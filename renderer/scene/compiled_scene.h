@@ -70,6 +70,21 @@ struct PlanePrim {
 };
 
 
+/// The parts of the path kernel that a scene may need. A kernel compiled without one leaves its code out
+/// entirely; the generic kernel (`all`) runs every part for every ray and hit, whatever the scene holds:
+/// spheres moved to the ray's time, rays carried into every transformed instance, leaves checked for media,
+/// every material's texture evaluated and its emission added. On a scene without a feature the two give the
+/// same bits (a static sphere moved by time * 0, an emission of 0 added), which tests check.
+namespace kernel_feature {
+inline constexpr uint32_t motion = 1;  ///< moving spheres
+inline constexpr uint32_t media = 2;  ///< constant-density volumes
+inline constexpr uint32_t emission = 4;  ///< diffuse lights
+inline constexpr uint32_t transforms = 8;  ///< instances placed by a transform other than the identity
+inline constexpr uint32_t textures = 16;  ///< a material reads a texture that is not a solid colour
+inline constexpr uint32_t all = 31;
+inline constexpr uint32_t count = 32;  ///< kernels compiled: one per subset
+}  // namespace kernel_feature
+
 /// What a scene uses, so that the core can skip whatever it does not need.
 struct SceneFeatures {
     bool motion = false;
@@ -79,6 +94,13 @@ struct SceneFeatures {
     bool planes = false;
     bool image_textures = false;
     bool noise_textures = false;
+    bool patterned_materials = false;  ///< a material reads a checker, image or noise texture
+    /// The kernel_feature bits this scene needs.
+    uint32_t kernel_mask() const {
+        return (motion ? kernel_feature::motion : 0) | (media ? kernel_feature::media : 0) |
+               (emission ? kernel_feature::emission : 0) | (transformed_instances ? kernel_feature::transforms : 0) |
+               (patterned_materials ? kernel_feature::textures : 0);
+    }
 };
 
 /// What a ray meets at a hit: a planar surface (quad, plane), a closed convex one (sphere, box) or a medium.
@@ -129,6 +151,10 @@ public:
     /// Closest intersection of the ray in (t_min, t_max), or false. Spawned rays use t_min = 0: their origins
     /// are offset past the error bound of the point they leave (offset_ray_origin), so no epsilon is needed.
     bool intersect(const Ray& ray, float t_min, float t_max, Hit* hit) const;
+    /// intersect() compiled for the kernel_feature bits K; exact for any scene whose kernel_mask() is within
+    /// K (instantiated for every K below kernel_feature::count). intersect() is the generic one.
+    template <uint32_t K>
+    bool intersect_kernel(const Ray& ray, float t_min, float t_max, Hit* hit) const;
     /// Whether anything lies along the ray in (0, t_max): exactly whether intersect(ray, 0, t_max) finds a
     /// hit, media included (their decisions hash the ray's key), but stopping at the first one found.
     /// For shadow rays.
@@ -146,6 +172,9 @@ public:
     TextureResources texture_resources() const { return {images, perlin_tables}; }
     /// The description object a hit belongs to.
     ObjectRef object_of(const Hit& hit) const;
+    /// Recomputes the features that depend on the material and texture tables (emission, patterned
+    /// materials), after an edit replaced them in place.
+    void refresh_material_features();
     /// Sets the density of every primitive made from (group, object) in place, without rebuilding anything.
     /// Only meaningful for media (density > 0 stays > 0: a surface cannot become a medium this way).
     void set_object_density(uint32_t group, uint32_t object, float density);
