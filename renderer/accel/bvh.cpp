@@ -6,9 +6,6 @@ namespace glint {
 namespace {
 
 constexpr int bin_count = 16;
-// One leaf is one block of the wide BVH: up to four items tested together.
-constexpr uint32_t max_leaf_items = 4;
-constexpr uint32_t blocks_of(uint32_t items) { return (items + max_leaf_items - 1) / max_leaf_items; }
 
 struct BuildItem {
     Aabb bounds;
@@ -19,7 +16,7 @@ struct BuildItem {
 
 class Builder {
 public:
-    explicit Builder(std::vector<BuildItem>& items) : m_items(items) {}
+    Builder(std::vector<BuildItem>& items, uint32_t max_leaf_items) : m_items(items), m_max_leaf_items(max_leaf_items) {}
 
     uint32_t build(uint32_t begin, uint32_t end, int depth) {
         uint32_t node_index = static_cast<uint32_t>(m_bvh.nodes.size());
@@ -31,7 +28,7 @@ public:
         }
         m_bvh.nodes[node_index].bounds = bounds;
         uint32_t count = end - begin;
-        if (count <= max_leaf_items) {
+        if (count <= m_max_leaf_items) {
             // A leaf holds items of one kind: a mixed handful splits into the first item's kind and the rest.
             uint8_t kind = m_items[begin].kind;
             auto* split = std::partition(m_items.data() + begin, m_items.data() + end,
@@ -81,8 +78,6 @@ public:
                 acc.expand(bin_bounds[b - 1]);
                 n += bin_items[b - 1];
                 if (n == 0 || right_count[b] == 0) continue;
-                // Items are tested four at a time, so a side costs its area times its blocks of four
-                // (Embree's builders count blocks the same way): splits fall on multiples of four.
                 float cost = acc.area() * static_cast<float>(blocks_of(n)) +
                              right_area[b] * static_cast<float>(blocks_of(right_count[b]));
                 if (cost < best_cost) {
@@ -119,13 +114,18 @@ private:
         return node_index;
     }
 
+    /// Items in a leaf are tested together, so a side costs its area times its leaves' worth of items
+    /// (Embree's builders count blocks the same way): splits fall on multiples of the leaf size.
+    uint32_t blocks_of(uint32_t items) const { return (items + m_max_leaf_items - 1) / m_max_leaf_items; }
+
     std::vector<BuildItem>& m_items;
+    uint32_t m_max_leaf_items;
     Bvh m_bvh;
 };
 
 }  // namespace
 
-Bvh build_bvh(std::span<const Aabb> item_bounds, std::span<const uint8_t> item_kinds) {
+Bvh build_bvh(std::span<const Aabb> item_bounds, std::span<const uint8_t> item_kinds, uint32_t max_leaf_items) {
     std::vector<BuildItem> items;
     items.reserve(item_bounds.size());
     for (size_t i = 0; i < item_bounds.size(); ++i) {
@@ -134,7 +134,7 @@ Bvh build_bvh(std::span<const Aabb> item_bounds, std::span<const uint8_t> item_k
         items.push_back({item_bounds[i], item_bounds[i].centroid(), static_cast<uint32_t>(i), kind});
     }
     if (items.empty()) return {};
-    Builder builder(items);
+    Builder builder(items, std::clamp(max_leaf_items, 1u, 4u));
     builder.build(0, static_cast<uint32_t>(items.size()), 0);
     return builder.take();
 }

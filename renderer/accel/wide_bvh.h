@@ -65,8 +65,9 @@ using MakeWideLeaf = std::function<uint32_t(uint8_t kind, std::span<const uint32
 /// Builds a wide BVH over items with the given bounds and leaf kinds (each >= wide_first_leaf_kind).
 /// Precondition: fewer than wide_index_limit items (compile_scene() refuses bigger groups), so that every
 /// node and leaf index fits its packed reference.
+/// `max_leaf_items` (1 to 4) bounds the items per leaf: 1 where an item costs much more than a box test.
 WideBvh build_wide_bvh(std::span<const Aabb> item_bounds, std::span<const uint8_t> item_kinds,
-                       const MakeWideLeaf& make_leaf);
+                       const MakeWideLeaf& make_leaf, uint32_t max_leaf_items = 4);
 
 /// A ray prepared for slab tests against wide nodes: origin, reciprocal direction, and for each axis which
 /// plane row is the near one.

@@ -105,7 +105,7 @@ bool intersect_blas(const Blas& blas, uint32_t inst_index, const Ray& r, float w
                     Hit* hit) {
     constexpr bool motion = (K & kernel_feature::motion) != 0;
     constexpr bool media = (K & kernel_feature::media) != 0;
-    return traverse_wide_bvh<any_hit>(blas.bvh, r, t_min, t_max, [&](WideRef leaf, float& tmax) {
+    return traverse_wide_bvh<any_hit>(blas.bvh, r, t_min, t_max, [&](WideRef leaf, float& tmax) __attribute__((always_inline)) {
         switch (leaf.kind) {
             case leaf_spheres: {
                 const SphereBlock& block = blas.sphere_blocks[leaf.index];
@@ -451,12 +451,15 @@ public:
             m_out.features.transformed_instances |= !inst.identity;
         }
         std::vector<uint8_t> kinds(instance_bounds.size(), leaf_items);
+        // One instance per leaf when any is transformed: carrying a ray into an instance costs far more than
+        // the box test that can spare it. Identity instances cost nothing to enter and share leaves.
+        auto tlas_leaf_items = [&] { return m_out.features.transformed_instances ? 1u : 4u; };
         m_out.tlas = build_wide_bvh(instance_bounds, kinds, [&](uint8_t, std::span<const uint32_t> items) {
             ItemBlock block;
             std::copy(items.begin(), items.end(), block.item);
             m_out.tlas_blocks.push_back(block);
             return static_cast<uint32_t>(m_out.tlas_blocks.size() - 1);
-        });
+        }, tlas_leaf_items());
         m_out.features.planes = !m_out.planes.empty();
         m_out.refresh_material_features();
         return std::move(m_out);
