@@ -11,6 +11,7 @@ option(GLINT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GLINT_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
 option(GLINT_SANITIZE "Build Glint's own code with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GLINT_PORTABLE "Build for any x86-64 machine instead of the one building (-march=native)" OFF)
+option(GLINT_EMBREE "Build the Embree backend (--accel embree) when libembree-dev is found" ON)
 
 add_subdirectory(third_party)
 

@@ -1,5 +1,6 @@
 #include "cli.h"
 
+#include "accel/embree_scene.h"
 #include "film/image_io.h"
 #include "render/bench.h"
 #include "render/render.h"
@@ -62,6 +63,9 @@ int run_render(const RenderOptions& o) {
                                {"--depth", o.depth}, {"--threads", o.threads}})
         if (value && *value <= 0) return usage_error(std::string(name) + " must be a positive integer, got " + std::to_string(*value));
 
+    if (o.accel != "bvh" && o.accel != "embree") return usage_error("--accel: expected bvh or embree, got '" + o.accel + "'");
+    if (o.accel == "embree" && !embree_available())
+        return usage_error("--accel embree: this build has no Embree backend (install libembree-dev and configure with GLINT_EMBREE=ON)");
     Result<Scene> scene = load_scene_source(o.scene);
     if (!scene) return usage_error(scene.error());
     const RenderDefaults& d = scene->defaults;
@@ -83,6 +87,17 @@ int run_render(const RenderOptions& o) {
     if (!compiled) return usage_error((ends_with(o.scene, ".json") ? "" : "scene '" + o.scene + "': ") + compiled.error());
     for (const std::string& w : compiled->warnings) std::fprintf(stderr, "glint: warning: %s\n", w.c_str());
     if (Status s = check_writable(o.out); !s) return usage_error(s.error());
+#ifdef GLINT_HAVE_EMBREE
+    if (o.accel == "embree") {
+        Result<std::shared_ptr<const EmbreeScene>> embree = build_embree_scene(*compiled);
+        if (!embree) {
+            std::fprintf(stderr, "glint: error: %s\n", embree.error().c_str());
+            return exit_failure;
+        }
+        compiled->embree = *embree;
+        settings.embree = true;
+    }
+#endif
 
     Camera camera = make_camera(scene->camera, settings.width, settings.height, compiled->render_origin);
     RenderState state = make_render_state(settings);
@@ -103,8 +118,9 @@ int run_render(const RenderOptions& o) {
         return exit_failure;
     }
     uint64_t samples = static_cast<uint64_t>(settings.width) * settings.height * settings.samples_per_pixel;
-    std::fprintf(stderr, "glint: %s %dx%d, %d spp, depth %d, %d threads: %.3f s, %llu samples, %.0f samples/s",
+    std::fprintf(stderr, "glint: %s %dx%d, %d spp, depth %d, %d threads, %s: %.3f s, %llu samples, %.0f samples/s",
                  o.out.c_str(), settings.width, settings.height, settings.samples_per_pixel, settings.max_depth, threads,
+                 o.accel == "embree" ? "Embree" : "built-in BVH",
                  seconds, static_cast<unsigned long long>(samples), samples / std::max(seconds, 1e-9));
     std::fprintf(stderr, "; dropped (non-finite) %llu, negative %llu, self-hits %llu\n",
                  static_cast<unsigned long long>(state.film.dropped_samples()),
@@ -204,8 +220,10 @@ int run_stress(const StressOptions& o) {
 }
 
 int run_bench(const BenchOptions& o) {
-    if (o.accel != "bvh")
-        return usage_error("--accel " + o.accel + ": this build has only the built-in BVH ('bvh'); the Embree backend is not built yet");
+    if (o.accel != "bvh" && o.accel != "embree" && o.accel != "both")
+        return usage_error("--accel: expected bvh, embree or both, got '" + o.accel + "'");
+    if (o.accel != "bvh" && !embree_available())
+        return usage_error("--accel " + o.accel + ": this build has no Embree backend (install libembree-dev and configure with GLINT_EMBREE=ON)");
     if (!o.json.empty())
         if (Status s = check_writable(o.json); !s) return usage_error(s.error());
     std::string rows = "[\n";
@@ -240,32 +258,43 @@ int run_bench(const BenchOptions& o) {
         std::printf("%-12s %9s %4s %5s %7s %5s %-11s %8s %8s %8s %10s %11s %12s\n", "scene", "size", "spp", "depth",
                     "threads", "accel", "kernel", "build s", "wall s", "cpu s", "samples", "rays", "Mrays/cpu-s");
         bool first = true;
-        for (const BenchWorkload& w : chosen)
+        std::vector<bool> backends;  // false: built-in BVH, true: Embree
+        if (o.accel != "embree") backends.push_back(false);
+        if (o.accel != "bvh") backends.push_back(true);
+        for (const BenchWorkload& w : chosen) {
             for (int t : threads) {
-                Result<BenchResult> r = glint::run_bench(w, t, o.generic);
-                if (!r) {
-                    std::fprintf(stderr, "glint: error: %s: %s\n", w.scene, r.error().c_str());
-                    return exit_failure;
+                double builtin_cpu = 0;
+                for (bool embree : backends) {
+                    Result<BenchResult> r = glint::run_bench(w, t, o.generic, embree);
+                    if (!r) {
+                        std::fprintf(stderr, "glint: error: %s: %s\n", w.scene, r.error().c_str());
+                        return exit_failure;
+                    }
+                    char size[32];
+                    std::snprintf(size, sizeof size, "%dx%d", w.width, w.height);
+                    std::printf("%-12s %9s %4d %5d %7d %5s %-11s %8.3f %8.3f %8.3f %10llu %11llu %12.2f\n", w.scene, size,
+                                w.samples_per_pixel, w.max_depth, t, r->accel.c_str(), r->kernel.c_str(), r->build_seconds, r->wall_seconds,
+                                r->cpu_seconds, static_cast<unsigned long long>(r->samples),
+                                static_cast<unsigned long long>(r->rays), r->mrays_per_cpu_second());
+                    std::fflush(stdout);
+                    std::snprintf(line, sizeof line,
+                                  "%s  {\"scene\": \"%s\", \"width\": %d, \"height\": %d, \"spp\": %d, \"depth\": %d, "
+                                  "\"threads\": %d, \"accel\": \"%s\", \"integrator\": \"%s\", \"kernel\": \"%s\", \"build_s\": %.6g, "
+                                  "\"wall_s\": %.6g, \"cpu_s\": %.6g, \"samples\": %llu, \"rays\": %llu, "
+                                  "\"mrays_per_cpu_s\": %.6g}",
+                                  first ? "" : ",\n", w.scene, w.width, w.height, w.samples_per_pixel, w.max_depth, t,
+                                  r->accel.c_str(), r->integrator.c_str(), r->kernel.c_str(), r->build_seconds, r->wall_seconds, r->cpu_seconds,
+                                  static_cast<unsigned long long>(r->samples), static_cast<unsigned long long>(r->rays),
+                                  r->mrays_per_cpu_second());
+                    rows += line;
+                    first = false;
+                    if (!embree) builtin_cpu = r->cpu_seconds;
+                    if (embree && backends.size() == 2)
+                        std::printf("%-12s %d threads: built-in BVH at %.2fx Embree's speed (CPU s: Embree %.3f, built-in %.3f)\n",
+                                    w.scene, t, r->cpu_seconds / std::max(builtin_cpu, 1e-9), r->cpu_seconds, builtin_cpu);
                 }
-                char size[32];
-                std::snprintf(size, sizeof size, "%dx%d", w.width, w.height);
-                std::printf("%-12s %9s %4d %5d %7d %5s %-11s %8.3f %8.3f %8.3f %10llu %11llu %12.2f\n", w.scene, size,
-                            w.samples_per_pixel, w.max_depth, t, r->accel.c_str(), r->kernel.c_str(), r->build_seconds, r->wall_seconds,
-                            r->cpu_seconds, static_cast<unsigned long long>(r->samples),
-                            static_cast<unsigned long long>(r->rays), r->mrays_per_cpu_second());
-                std::fflush(stdout);
-                std::snprintf(line, sizeof line,
-                              "%s  {\"scene\": \"%s\", \"width\": %d, \"height\": %d, \"spp\": %d, \"depth\": %d, "
-                              "\"threads\": %d, \"accel\": \"%s\", \"integrator\": \"%s\", \"kernel\": \"%s\", \"build_s\": %.6g, "
-                              "\"wall_s\": %.6g, \"cpu_s\": %.6g, \"samples\": %llu, \"rays\": %llu, "
-                              "\"mrays_per_cpu_s\": %.6g}",
-                              first ? "" : ",\n", w.scene, w.width, w.height, w.samples_per_pixel, w.max_depth, t,
-                              r->accel.c_str(), r->integrator.c_str(), r->kernel.c_str(), r->build_seconds, r->wall_seconds, r->cpu_seconds,
-                              static_cast<unsigned long long>(r->samples), static_cast<unsigned long long>(r->rays),
-                              r->mrays_per_cpu_second());
-                rows += line;
-                first = false;
             }
+        }
         rows += "\n";
     }
     rows += "]\n";

@@ -19,6 +19,7 @@ struct RenderOptions {
     std::optional<int> width, height, spp, depth, threads;
     uint64_t seed = 0;
     bool generic = false;  ///< --generic: the unspecialised kernel
+    std::string accel = "bvh";  ///< bvh or embree
 };
 
 struct ExportOptions {

@@ -47,6 +47,7 @@ int main(int argc, char** argv) {
     render_cmd->add_option("--depth", render.depth, "Maximum path segments (default: the scene's)");
     render_cmd->add_option("--seed", render.seed, "Random seed (default 0)")->check(non_negative_integer);
     render_cmd->add_option("--threads", render.threads, "Render threads (default: all hardware threads)");
+    render_cmd->add_option("--accel", render.accel, "Acceleration structure: bvh (built-in, default) or embree");
     render_cmd->add_flag("--generic", render.generic, "Trace with the generic kernel instead of the scene's specialised one (same image)");
 
     ExportOptions exp;
@@ -77,7 +78,7 @@ int main(int argc, char** argv) {
     bench_cmd->add_option("--scenes", bench.scenes, "Comma-separated workloads (default: all)")->delimiter(',');
     bench_cmd->add_option("--threads", bench.threads, "Comma-separated thread counts (default: 1 and all hardware threads)")
         ->delimiter(',');
-    bench_cmd->add_option("--accel", bench.accel, "Acceleration structure: bvh (default)");
+    bench_cmd->add_option("--accel", bench.accel, "Acceleration structure: bvh (built-in, default), embree, or both (with the ratio)");
     bench_cmd->add_option("--json", bench.json, "Also write the rows to this JSON file");
     bench_cmd->add_flag("--generic", bench.generic, "Force the generic kernel, which runs every feature's code");
     bench_cmd->add_option("--build", bench.build, "Instead: build a BVH over N random spheres, print seconds and bytes per primitive");

@@ -30,3 +30,10 @@ target_include_directories(glint_renderer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(glint_renderer
   PUBLIC glint::glm glint::threads glint::sanitize glint::arch
   PRIVATE glint::stb glint::json glint::warnings)
+
+# The Embree backend: one more translation unit, and the define that tells the rest of the code it exists.
+if(GLINT_HAVE_EMBREE)
+  target_sources(glint_renderer PRIVATE accel/embree_scene.cpp)
+  target_link_libraries(glint_renderer PRIVATE glint::embree)
+  target_compile_definitions(glint_renderer PUBLIC GLINT_HAVE_EMBREE=1)
+endif()

@@ -19,6 +19,10 @@ set(glint_test_sources
   test_viewer_core.cpp
 )
 
+if(GLINT_HAVE_EMBREE)
+  list(APPEND glint_test_sources test_embree.cpp)
+endif()
+
 add_executable(glint_tests ${glint_test_sources})
 target_compile_features(glint_tests PRIVATE cxx_std_20)
 target_link_libraries(glint_tests PRIVATE glint::renderer glint::viewer_core glint::stb glint::gtest glint::warnings glint::sanitize)

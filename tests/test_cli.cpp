@@ -1,6 +1,7 @@
 // Runs the glint executable as a user would and checks exit codes, messages and output files.
 #include "test_util.h"
 
+#include "accel/embree_scene.h"
 #include "film/image_io.h"
 
 #include <sys/wait.h>
@@ -233,8 +234,26 @@ TEST(Cli, BenchTimesAWorkloadWritesJsonRowsAndChecksItsInput) {
 
     std::string out = temp_path("bench-bad.json");
     expect_usage_error("bench --scenes nosuch --json " + out, "no workload 'nosuch'", out);
-    expect_usage_error("bench --accel embree --json " + out, "--accel embree", out);
+    expect_usage_error("bench --accel nosuch --json " + out, "--accel", out);
+    if (!glint::embree_available()) expect_usage_error("bench --accel embree --json " + out, "--accel embree", out);
     expect_usage_error("bench --threads 0 --json " + out, "--threads", out);
     expect_usage_error("bench --build 0 --json " + out, "--build", out);
     expect_usage_error("bench --json /nonexistent/dir/b.json", "/nonexistent/dir/b.json", out);
+}
+
+TEST(Cli, RenderChoosesItsAccelerationStructureAndKernel) {
+    std::string png = temp_path("accel.png");
+    std::remove(png.c_str());
+    expect_usage_error("render --scene cornell-box --width 16 --spp 1 --accel nosuch --out " + png, "--accel", png);
+    GlintRun r = run_glint("render --scene cornell-box --width 16 --spp 1 --generic --out " + png);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("built-in BVH"), std::string::npos) << r.err;
+    r = run_glint("render --scene cornell-box --width 16 --spp 1 --accel embree --out " + png);
+    if (glint::embree_available()) {
+        ASSERT_EQ(r.status, 0) << r.err;
+        EXPECT_NE(r.err.find("Embree"), std::string::npos) << r.err;
+    } else {
+        EXPECT_EQ(r.status, 2) << r.err;
+        EXPECT_NE(r.err.find("no Embree backend"), std::string::npos) << r.err;
+    }
 }

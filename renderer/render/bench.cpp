@@ -1,5 +1,6 @@
 #include "render/bench.h"
 
+#include "accel/embree_scene.h"
 #include "math/rng.h"
 #include "render/render.h"
 #include "scene/builtin_scenes.h"
@@ -48,7 +49,7 @@ TimedRender render_timed(ThreadPool& pool, const CameraDesc& camera_desc, const 
     return r;
 }
 
-Result<BenchResult> run_bench(const BenchWorkload& w, int threads, bool generic_kernel) {
+Result<BenchResult> run_bench(const BenchWorkload& w, int threads, bool generic_kernel, bool embree) {
     std::optional<Scene> scene = make_builtin_scene(w.scene);
     if (!scene) return Error{std::string("unknown scene '") + w.scene + "'"};
     BenchResult r;
@@ -56,8 +57,18 @@ Result<BenchResult> run_bench(const BenchWorkload& w, int threads, bool generic_
     r.threads = threads;
     auto start = std::chrono::steady_clock::now();
     Result<CompiledScene> compiled = compile_scene(*scene);
-    r.build_seconds = seconds_since(start);
     if (!compiled) return Error{compiled.error()};
+    if (embree) {
+#ifdef GLINT_HAVE_EMBREE
+        Result<std::shared_ptr<const EmbreeScene>> e = build_embree_scene(*compiled);
+        if (!e) return Error{e.error()};
+        compiled->embree = *e;
+        r.accel = "embree";
+#else
+        return Error{"this build has no Embree backend"};
+#endif
+    }
+    r.build_seconds = seconds_since(start);
 
     RenderSettings settings;
     settings.width = w.width;
@@ -66,6 +77,7 @@ Result<BenchResult> run_bench(const BenchWorkload& w, int threads, bool generic_
     settings.max_depth = w.max_depth;
     settings.seed = 0;
     settings.generic_kernel = generic_kernel;
+    settings.embree = embree;
     r.kernel = generic_kernel ? "generic" : "specialised";
     ThreadPool pool(threads);
     TimedRender timed = render_timed(pool, scene->camera, *compiled, settings);

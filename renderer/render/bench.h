@@ -45,8 +45,9 @@ struct TimedRender {
 TimedRender render_timed(ThreadPool& pool, const CameraDesc& camera, const CompiledScene& scene,
                          const RenderSettings& settings);
 
-/// Compiles and renders a workload with seed 0 on `threads` threads.
-Result<BenchResult> run_bench(const BenchWorkload& workload, int threads, bool generic_kernel = false);
+/// Compiles and renders a workload with seed 0 on `threads` threads, with the generic kernel if asked and
+/// through Embree if asked (then build_seconds includes Embree's build).
+Result<BenchResult> run_bench(const BenchWorkload& workload, int threads, bool generic_kernel = false, bool embree = false);
 
 struct BuildBenchResult {
     size_t primitives = 0;

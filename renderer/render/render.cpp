@@ -1,5 +1,6 @@
 #include "render/render.h"
 
+#include "accel/embree_scene.h"
 #include "integrator/path_tracer.h"
 
 #include <mutex>
@@ -20,7 +21,11 @@ Color sample_pixel(PathKernel kernel, const CompiledScene& scene, const Camera& 
 }
 
 PathKernel kernel_for(const CompiledScene& scene, const RenderSettings& settings) {
-    return select_path_kernel(settings.generic_kernel ? kernel_feature::all : scene.features.kernel_mask());
+    uint32_t mask = settings.generic_kernel ? kernel_feature::all : scene.features.kernel_mask();
+#ifdef GLINT_HAVE_EMBREE
+    if (settings.embree && scene.embree) return select_embree_path_kernel(mask);
+#endif
+    return select_path_kernel(mask);
 }
 
 }  // namespace

@@ -22,6 +22,9 @@ struct RenderSettings {
     /// Trace with the generic kernel, which runs every feature's code, instead of the one compiled for the
     /// scene's features (CompiledScene::features). The image is the same; only the speed differs.
     bool generic_kernel = false;
+    /// Trace through the scene's Embree form (CompiledScene::embree, which must then be set) instead of the
+    /// built-in BVH. Only in builds with the Embree backend (embree_available()).
+    bool embree = false;
 };
 
 /// Accumulated samples of one image: `samples` per pixel so far, all pixels alike after a completed pass.

@@ -198,6 +198,17 @@ GLINT_INTERSECT_KERNEL(24) GLINT_INTERSECT_KERNEL(25) GLINT_INTERSECT_KERNEL(26)
 #undef GLINT_INTERSECT_KERNEL
 static_assert(kernel_feature::count == 32, "instantiate a kernel for every subset");
 
+bool CompiledScene::intersect_planes(const Ray& ray, float t_min, float& t_max, Hit* hit) const {
+    return glint::intersect_planes(planes, ray, t_min, t_max, hit);
+}
+
+bool intersect_primitive(const Blas& blas, uint32_t prim_index, uint32_t instance, const Ray& ray, float world_length,
+                         float t_min, float t_max, float* t, Vec2* uv, uint8_t* face) {
+    return intersect_prim(blas, prim_index, instance, ray, world_length, t_min, t_max, t, uv, face);
+}
+
+SurfaceKind surface_kind_of(PrimType type) { return kind_of(type); }
+
 bool CompiledScene::occluded(const Ray& ray, float t_max) const {
     Hit hit;
     return intersect_scene<true, kernel_feature::all>(*this, ray, 0.0f, t_max, &hit);
@@ -214,7 +225,7 @@ void CompiledScene::refresh_material_features() {
 }
 
 bool CompiledScene::intersect_brute_force(const Ray& ray, float t_min, float t_max, Hit* hit) const {
-    bool any = intersect_planes(planes, ray, t_min, t_max, hit);
+    bool any = intersect_planes(ray, t_min, t_max, hit);
     float world_length = length(ray.direction);
     for (uint32_t i = 0; i < instances.size(); ++i) {
         const Blas& blas = blases[instances[i].blas];
@@ -430,6 +441,8 @@ public:
         if (!check_camera()) return Error{m_error};
         m_time0 = std::fmin(0.0f, s.camera.shutter_open);
         m_time1 = std::fmax(1.0f, s.camera.shutter_close);
+        m_out.time0 = m_time0;
+        m_out.time1 = m_time1;
         if (!compile_textures() || !compile_materials()) return Error{m_error};
         m_out.background = s.background;
         if (s.background.kind == Background::Kind::solid && !(finite(s.background.color) && min_component(s.background.color) >= 0.0f))

@@ -15,10 +15,13 @@
 #include "texture/texture.h"
 #include "util/result.h"
 
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace glint {
+
+struct EmbreeScene;  // accel/embree_scene.h
 
 enum class PrimType : uint8_t { sphere, quad, box, medium_sphere, medium_box };
 
@@ -146,6 +149,11 @@ public:
     std::vector<Material> materials;
     Background background;
     SceneFeatures features;
+    /// The shutter interval every primitive's bounds cover: [min(0, open), max(1, close)].
+    float time0 = 0.0f, time1 = 1.0f;
+    /// Embree's form of the geometry when the scene was built for that backend (build_embree_scene), shared
+    /// by copies of the scene: geometry is immutable, and media read their density from the scene traced.
+    std::shared_ptr<const EmbreeScene> embree;
     std::vector<std::string> warnings;  ///< problems that did not stop the compile (a missing texture file)
 
     /// Closest intersection of the ray in (t_min, t_max), or false. Spawned rays use t_min = 0: their origins
@@ -159,6 +167,9 @@ public:
     /// hit, media included (their decisions hash the ray's key), but stopping at the first one found.
     /// For shadow rays.
     bool occluded(const Ray& ray, float t_max) const;
+    /// The nearest hit in (t_min, t_max) among the unbounded planes, which shortens t_max; for backends
+    /// that hold only the bounded primitives.
+    bool intersect_planes(const Ray& ray, float t_min, float& t_max, Hit* hit) const;
     /// Closest intersection found by testing every primitive, without any BVH: the reference for tests.
     bool intersect_brute_force(const Ray& ray, float t_min, float t_max, Hit* hit) const;
     /// Surface data at a hit of `ray`, in world space, and the material there: the point re-projected onto
@@ -192,6 +203,13 @@ struct CompileOptions {
     bool recentre = true;
 };
 Result<CompiledScene> compile_scene(const Scene& scene, const CompileOptions& options = {});
+
+/// Glint's own test of one primitive of a BLAS against a ray in its object space (`instance` seeds media's
+/// decisions, `world_length` is |direction| in world space); the distance, quad (a, b) and box face on a hit.
+bool intersect_primitive(const Blas& blas, uint32_t prim_index, uint32_t instance, const Ray& ray, float world_length,
+                         float t_min, float t_max, float* t, Vec2* uv, uint8_t* face);
+/// The kind of surface a primitive type presents.
+SurfaceKind surface_kind_of(PrimType type);
 
 /// Bounds of the primitive (object space) over shutter times [time0, time1].
 Aabb primitive_bounds(const Blas& blas, const Primitive& prim, float time0, float time1);
