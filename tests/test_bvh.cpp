@@ -122,7 +122,7 @@ void collect_leaves(const WideBvh& bvh, WideRef ref, std::vector<Aabb> path, std
         return;
     }
     const WideNode& node = bvh.nodes[ref.index];
-    for (int i = 0; i < 4; ++i) {
+    for (int i = 0; i < wide_width; ++i) {
         bool occupied = node.occupied & (1 << i);
         EXPECT_EQ(occupied, node.ref(i).kind != wide_empty);
         if (!occupied) continue;
@@ -190,7 +190,7 @@ TEST(WideBvh, ItemsOfOneKindFillMostBlocks) {
     WideBvh bvh = build_wide_bvh(boxes, kinds, [&](uint8_t, std::span<const uint32_t>) { return static_cast<uint32_t>(leaves++); });
     // The SAH counts blocks of four, so leaves are mostly full: 4000 items in well under 4000 / 3 leaves.
     EXPECT_LT(leaves, 4000u * 10 / 33);
-    // And nodes mostly have four children: the tree has few more nodes than a third of its leaves.
+    // And nodes have more than three children on average: fewer nodes than half the leaves.
     EXPECT_LT(bvh.nodes.size(), leaves / 2);
 }
 
@@ -214,14 +214,14 @@ TEST(WideBvh, NodeTestMatchesTheScalarSlabTestAndKeepsRaysInAFacePlane) {
     int entered = 0;
     for (int trial = 0; trial < 20000; ++trial) {
         WideNode node{};
-        Aabb boxes[4];
-        for (int i = 0; i < 4; ++i) {
+        Aabb boxes[wide_width];
+        int used = 1 + trial % wide_width;  // the rest are empty slots, as the builder leaves them
+        for (int i = 0; i < wide_width; ++i) {
             Vec3 c = random_vec(rng, -5, 5);
-            boxes[i] = Aabb{c, c + random_vec(rng, 0, 4)};
+            boxes[i] = i < used ? Aabb{c, c + random_vec(rng, 0, 4)} : Aabb{};
             for (int a = 0; a < 3; ++a) node.bounds[a][i] = boxes[i].lower[a], node.bounds[3 + a][i] = boxes[i].upper[a];
-            node.child[i] = pack_wide_ref({0, wide_first_leaf_kind});
+            if (i < used) node.child[i] = pack_wide_ref({0, wide_first_leaf_kind}), node.occupied |= 1 << i;
         }
-        node.occupied = 0xf;
         Ray ray;
         ray.origin = random_vec(rng, -8, 8);
         ray.direction = sample_uniform_sphere(Vec2(rng.next_float(), rng.next_float()));
@@ -231,15 +231,15 @@ TEST(WideBvh, NodeTestMatchesTheScalarSlabTestAndKeepsRaysInAFacePlane) {
             ray.origin[axis] = boxes[0].lower[axis];
             ray.direction[axis] = (trial % 8 == 0) ? -0.0f : 0.0f;
         }
-        F4 entry;
+        WideFloats entry;
         int mask = intersect_wide_node(node, WideRay(ray), 0.0f, infinity, &entry);
-        for (int i = 0; i < 4; ++i) {
+        for (int i = 0; i < wide_width; ++i) {
             bool scalar = intersect_aabb(boxes[i], ray.origin, 1.0f / ray.direction, 0.0f, infinity) != infinity;
             EXPECT_EQ(bool(mask & (1 << i)), scalar) << "trial " << trial << " child " << i;
             entered += scalar;
         }
     }
-    EXPECT_GT(entered, 1000);  // about 2% of the 80,000 ray-box pairs
+    EXPECT_GT(entered, 500);  // about 2% of the ray-box pairs
 }
 
 TEST(WideBvh, RaysWithNaNsAreSafe) {

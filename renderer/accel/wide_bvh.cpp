@@ -15,10 +15,11 @@ public:
             uint8_t kind = m_kinds[items[0]];
             return {m_make_leaf(kind, items), kind};
         }
-        // Gather up to four descendants: open the child with the largest surface area while there is room.
-        uint32_t children[4] = {binary_index + 1, node.offset, 0, 0};
+        // Gather up to wide_width descendants: open the child with the largest surface area while there is
+        // room.
+        uint32_t children[wide_width] = {binary_index + 1, node.offset};
         int n = 2;
-        while (n < 4) {
+        while (n < wide_width) {
             int best = -1;
             float best_area = -1.0f;
             for (int i = 0; i < n; ++i) {
@@ -36,7 +37,7 @@ public:
         uint32_t wide_index = static_cast<uint32_t>(m_wide.nodes.size());
         m_wide.nodes.emplace_back();
         WideNode slots{};
-        for (int i = 0; i < 4; ++i) {
+        for (int i = 0; i < wide_width; ++i) {
             Aabb b = i < n ? m_binary.nodes[children[i]].bounds : Aabb{};
             for (int axis = 0; axis < 3; ++axis) {
                 slots.bounds[axis][i] = b.lower[axis];

@@ -1,10 +1,11 @@
 #pragma once
-// A 4-wide bounding volume hierarchy: each node holds the boxes of up to four children side by side
-// (structure of arrays), so that one SSE slab test tells which of them a ray enters. Collapsed from the
-// binned-SAH binary BVH (accel/bvh.h) by opening the largest child until four are gathered, as Embree's
-// BVH4 and pbrt-v4's wide variants do. A child is an interior node or a leaf; a leaf is one block of up to
-// four items of one kind, which its owner lays out for a 4-wide test (spheres, quads) or tests one by one.
-// Built once; immutable while rendering.
+// A wide bounding volume hierarchy: each node holds the boxes of up to `wide_width` children side by side
+// (structure of arrays), so that one SIMD slab test tells which of them a ray enters: 8 with AVX2 (one AVX
+// register per plane, Embree's BVH8), else 4 (SSE, BVH4). Collapsed from the binned-SAH binary BVH
+// (accel/bvh.h) by opening the largest child until the node is full. A child is an interior node or a leaf;
+// a leaf is one block of up to four items of one kind, which its owner lays out for a 4-wide test (spheres,
+// quads) or tests one by one. Built once; immutable while rendering. The width changes the order nodes are
+// visited in, never which hit is nearest.
 
 #include "accel/bvh.h"
 #include "math/simd.h"
@@ -35,17 +36,26 @@ inline WideRef unpack_wide_ref(uint32_t packed) {
     return {packed & (wide_index_limit - 1), static_cast<uint8_t>(packed >> wide_index_bits)};
 }
 
+/// Children per node: one SIMD register of floats. (GLINT_FORCE_BVH4 keeps 4 on AVX2, to measure the two.)
+#if defined(__AVX2__) && !defined(GLINT_FORCE_BVH4)
+inline constexpr int wide_width = 8;
+using WideFloats = F8;
+#else
+inline constexpr int wide_width = 4;
+using WideFloats = F4;
+#endif
+
 struct alignas(64) WideNode {
     /// Children's boxes, [plane][child]: planes lower x, y, z, then upper x, y, z. An empty slot has an
     /// empty box (+inf lower, -inf upper), which no ray enters.
-    float bounds[6][4];
-    uint32_t child[4];  ///< packed references (pack_wide_ref); 0 (wide_empty) in an empty slot
+    float bounds[6][wide_width];
+    uint32_t child[wide_width];  ///< packed references (pack_wide_ref); 0 (wide_empty) in an empty slot
     /// Bit i set where slot i holds a child. A ray with a NaN component passes every slab test (the NaNs
     /// are dropped), so the empty slots must be masked out by this rather than by their boxes alone.
     uint8_t occupied = 0;
     WideRef ref(int i) const { return unpack_wide_ref(child[i]); }
 };
-static_assert(sizeof(WideNode) == 128);
+static_assert(sizeof(WideNode) == (wide_width == 8 ? 256 : 128));
 
 struct WideBvh {
     std::vector<WideNode> nodes;
@@ -72,14 +82,14 @@ WideBvh build_wide_bvh(std::span<const Aabb> item_bounds, std::span<const uint8_
 /// A ray prepared for slab tests against wide nodes: origin, reciprocal direction, and for each axis which
 /// plane row is the near one.
 struct WideRay {
-    F4 ox, oy, oz, ix, iy, iz;
+    WideFloats ox, oy, oz, ix, iy, iz;
     int near_x, near_y, near_z;  // 0..2 (lower row) or 3..5 (upper row)
     int far_x, far_y, far_z;  // the other row
 
     explicit GLINT_HOT_INLINE WideRay(const Ray& ray) {
         Vec3 inv = 1.0f / ray.direction;
-        ox = F4(ray.origin.x), oy = F4(ray.origin.y), oz = F4(ray.origin.z);
-        ix = F4(inv.x), iy = F4(inv.y), iz = F4(inv.z);
+        ox = WideFloats(ray.origin.x), oy = WideFloats(ray.origin.y), oz = WideFloats(ray.origin.z);
+        ix = WideFloats(inv.x), iy = WideFloats(inv.y), iz = WideFloats(inv.z);
         // By the sign bit, so that a -0 direction (inv = -inf) takes the upper plane as its near one.
         near_x = std::signbit(inv.x) ? 3 : 0;
         near_y = std::signbit(inv.y) ? 4 : 1;
@@ -94,17 +104,19 @@ struct WideRay {
 /// Planes are chosen near and far by the direction's sign, so a ray lying in a slab's plane gives NaN (0
 /// times infinity) for that plane, which max_or_second / min_or_second drop: the closed slab holds the ray,
 /// as in intersect_aabb(). The exit is widened by 2 ulps (Ize 2013) to stay conservative.
-GLINT_HOT_INLINE int intersect_wide_node(const WideNode& node, const WideRay& r, float t_min, float t_max, F4* entry) {
-    F4 nx = (F4::load(node.bounds[r.near_x]) - r.ox) * r.ix;
-    F4 ny = (F4::load(node.bounds[r.near_y]) - r.oy) * r.iy;
-    F4 nz = (F4::load(node.bounds[r.near_z]) - r.oz) * r.iz;
-    F4 fx = (F4::load(node.bounds[r.far_x]) - r.ox) * r.ix;
-    F4 fy = (F4::load(node.bounds[r.far_y]) - r.oy) * r.iy;
-    F4 fz = (F4::load(node.bounds[r.far_z]) - r.oz) * r.iz;
-    F4 enter = max_or_second(nx, max_or_second(ny, max_or_second(nz, F4(t_min))));
-    F4 exit = min_or_second(fx, min_or_second(fy, min_or_second(fz, F4(t_max))));
+GLINT_HOT_INLINE int intersect_wide_node(const WideNode& node, const WideRay& r, float t_min, float t_max,
+                                         WideFloats* entry) {
+    using W = WideFloats;
+    W nx = (W::load(node.bounds[r.near_x]) - r.ox) * r.ix;
+    W ny = (W::load(node.bounds[r.near_y]) - r.oy) * r.iy;
+    W nz = (W::load(node.bounds[r.near_z]) - r.oz) * r.iz;
+    W fx = (W::load(node.bounds[r.far_x]) - r.ox) * r.ix;
+    W fy = (W::load(node.bounds[r.far_y]) - r.oy) * r.iy;
+    W fz = (W::load(node.bounds[r.far_z]) - r.oz) * r.iz;
+    W enter = max_or_second(nx, max_or_second(ny, max_or_second(nz, W(t_min))));
+    W exit = min_or_second(fx, min_or_second(fy, min_or_second(fz, W(t_max))));
     *entry = enter;
-    return (enter <= exit * F4(1.00000024f)).bits() & node.occupied;
+    return less_equal_bits(enter, exit * W(1.00000024f)) & node.occupied;
 }
 
 /// Visits, nearest first, every leaf whose box the ray enters before `t_max`, skipping those that start
@@ -119,9 +131,9 @@ bool traverse_wide_bvh(const WideBvh& bvh, const Ray& ray, float t_min, float& t
         float distance;
         uint32_t child;
     };
-    // Each node pushes at most three entries more than it pops; the binary build bounds the depth by 40 +
-    // log2 of the item count plus three kind splits, so 256 entries cannot overflow.
-    Entry stack[256];
+    // Each node pushes at most wide_width - 1 entries more than it pops; the binary build bounds the depth
+    // by 40 + log2 of the item count plus three kind splits, and collapsing can only make it shallower.
+    Entry stack[(wide_width - 1) * 80];
     int top = 0;
     bool any = false;
     constexpr uint32_t node_kind = wide_node;
@@ -129,7 +141,7 @@ bool traverse_wide_bvh(const WideBvh& bvh, const Ray& ray, float t_min, float& t
     for (;;) {
         if ((current >> wide_index_bits) == node_kind) {
             const WideNode& node = bvh.nodes[current & (wide_index_limit - 1)];
-            F4 entry;
+            WideFloats entry;
             int mask = intersect_wide_node(node, r, t_min, t_max, &entry);
             if (mask != 0) {
                 int i0 = std::countr_zero(static_cast<unsigned>(mask));
@@ -138,8 +150,8 @@ bool traverse_wide_bvh(const WideBvh& bvh, const Ray& ray, float t_min, float& t
                     current = node.child[i0];
                     continue;
                 }
-                alignas(16) float distance[4];
-                _mm_store_ps(distance, entry.v);
+                alignas(32) float distance[wide_width];
+                store(distance, entry);
                 int i1 = std::countr_zero(static_cast<unsigned>(mask));
                 mask &= mask - 1;
                 if (mask == 0) {  // two: the nearer next, the other on the stack
@@ -148,8 +160,8 @@ bool traverse_wide_bvh(const WideBvh& bvh, const Ray& ray, float t_min, float& t
                     current = node.child[i0];
                     continue;
                 }
-                // Three or four: sorted onto the stack farthest first, so the nearest comes off next.
-                Entry found[4] = {{distance[i0], node.child[i0]}, {distance[i1], node.child[i1]}};
+                // Three or more: sorted onto the stack farthest first, so the nearest comes off next.
+                Entry found[wide_width] = {{distance[i0], node.child[i0]}, {distance[i1], node.child[i1]}};
                 int n = 2;
                 for (; mask; mask &= mask - 1) {
                     int i = std::countr_zero(static_cast<unsigned>(mask));

@@ -75,6 +75,30 @@ inline F4 max_or_second(F4 a, F4 b) { return _mm_max_ps(a.v, b.v); }
 /// min(a, b) that returns b when either is NaN: minps, the scalar `a < b ? a : b`.
 inline F4 min_or_second(F4 a, F4 b) { return _mm_min_ps(a.v, b.v); }
 
+#ifdef __AVX2__
+/// Eight floats in one AVX register, for the 8-wide BVH nodes of AVX2 builds: the same operations as F4.
+struct F8 {
+    __m256 v;
+
+    F8() = default;
+    F8(__m256 x) : v(x) {}
+    explicit F8(float x) : v(_mm256_set1_ps(x)) {}
+    static F8 load(const float* p) { return _mm256_load_ps(p); }  ///< p 32-byte aligned
+
+    friend F8 operator+(F8 a, F8 b) { return _mm256_add_ps(a.v, b.v); }
+    friend F8 operator-(F8 a, F8 b) { return _mm256_sub_ps(a.v, b.v); }
+    friend F8 operator*(F8 a, F8 b) { return _mm256_mul_ps(a.v, b.v); }
+};
+/// Bit i set for a lane i where a <= b (ordered: false for NaN).
+inline int less_equal_bits(F8 a, F8 b) { return _mm256_movemask_ps(_mm256_cmp_ps(a.v, b.v, _CMP_LE_OQ)); }
+/// maxps / minps: the second operand when either is NaN, as for F4.
+inline F8 max_or_second(F8 a, F8 b) { return _mm256_max_ps(a.v, b.v); }
+inline F8 min_or_second(F8 a, F8 b) { return _mm256_min_ps(a.v, b.v); }
+inline void store(float* p, F8 a) { _mm256_store_ps(p, a.v); }
+#endif
+inline int less_equal_bits(F4 a, F4 b) { return (a <= b).bits(); }
+inline void store(float* p, F4 a) { _mm_store_ps(p, a.v); }
+
 /// Three F4s: four 3-vectors, structure of arrays.
 struct V4 {
     F4 x, y, z;
