@@ -257,17 +257,14 @@ bool embree_intersect(const CompiledScene& scene, const Ray& ray, float t_max, H
 namespace {
 
 template <uint32_t K>
-Color trace_path_embree(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng, PathStats* stats) {
-    return trace_path_with<K>(
-        scene, [&](const Ray& r, Hit* hit) { return embree_intersect(scene, r, infinity, hit); }, ray, max_depth, rng,
-        stats);
-}
-
-template <uint32_t... K>
-constexpr std::array<PathKernel, sizeof...(K)> make_embree_kernels(std::integer_sequence<uint32_t, K...>) {
-    return {&trace_path_embree<K>...};
-}
-constexpr auto embree_kernels = make_embree_kernels(std::make_integer_sequence<uint32_t, kernel_feature::count>{});
+struct EmbreeKernel {
+    static Color trace(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng, PathStats* stats) {
+        return trace_path_with<K>(
+            scene, [&](const Ray& r, Hit* hit) { return embree_intersect(scene, r, infinity, hit); }, ray, max_depth,
+            rng, stats);
+    }
+};
+constexpr auto embree_kernels = path_kernel_table<EmbreeKernel>();
 
 }  // namespace
 

@@ -55,18 +55,8 @@ GLINT_HOT_INLINE int intersect_quad_block(const QuadBlock& k, const Ray& ray, fl
     Mask4 outside = (a < lo) | (a > hi) | (b < lo) | (b > hi);
     int hits = (ok & ~outside).bits();
     if (!hits) return -1;
-    alignas(16) float dist[4], as[4], bs[4];
-    _mm_store_ps(dist, th.v);
-    _mm_store_ps(as, a.v);
-    _mm_store_ps(bs, b.v);
-    int best = -1;
-    float best_t = t_max;
-    for (; hits; hits &= hits - 1) {
-        int i = std::countr_zero(static_cast<unsigned>(hits));
-        if (dist[i] < best_t) best_t = dist[i], best = i;
-    }
-    *t = best_t;
-    *uv = Vec2(as[best], bs[best]);
+    int best = nearest_lane(hits, th, t_max, t);
+    *uv = Vec2(a[best], b[best]);
     return best;
 }
 

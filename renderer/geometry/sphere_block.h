@@ -55,17 +55,7 @@ GLINT_HOT_INLINE int intersect_sphere_block(const SphereBlock& s, const Ray& ray
     Mask4 lo_ok = (lo > tmin) & (lo < tmax), hi_ok = (hi > tmin) & (hi < tmax);
     int hits = (real & (lo_ok | hi_ok)).bits();
     if (!hits) return -1;
-    F4 th = select(lo_ok, lo, hi);
-    alignas(16) float dist[4];
-    _mm_store_ps(dist, th.v);
-    int best = -1;
-    float best_t = t_max;
-    for (; hits; hits &= hits - 1) {
-        int i = std::countr_zero(static_cast<unsigned>(hits));
-        if (dist[i] < best_t) best_t = dist[i], best = i;
-    }
-    *t = best_t;
-    return best;
+    return nearest_lane(hits, select(lo_ok, lo, hi), t_max, t);
 }
 
 }  // namespace glint

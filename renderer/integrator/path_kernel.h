@@ -6,6 +6,8 @@
 #include "integrator/path_tracer.h"
 
 #include <algorithm>
+#include <array>
+#include <utility>
 
 namespace glint {
 
@@ -66,6 +68,16 @@ Color trace_path_with(const CompiledScene& scene, Intersect&& intersect, Ray ray
         stats->self_hits += self_hits;
     }
     return radiance;
+}
+
+/// A table of `Kernel<K>` for every K below kernel_feature::count, indexed by K.
+template <template <uint32_t> class Kernel, uint32_t... K>
+constexpr std::array<PathKernel, sizeof...(K)> make_path_kernel_table(std::integer_sequence<uint32_t, K...>) {
+    return {&Kernel<K>::trace...};
+}
+template <template <uint32_t> class Kernel>
+constexpr std::array<PathKernel, kernel_feature::count> path_kernel_table() {
+    return make_path_kernel_table<Kernel>(std::make_integer_sequence<uint32_t, kernel_feature::count>{});
 }
 
 }  // namespace glint

@@ -10,17 +10,14 @@ namespace glint {
 namespace {
 
 template <uint32_t K>
-Color trace_path_kernel(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng, PathStats* stats) {
-    return trace_path_with<K>(
-        scene, [&](const Ray& r, Hit* hit) { return scene.intersect_kernel<K>(r, 0.0f, infinity, hit); }, ray, max_depth,
-        rng, stats);
-}
-
-template <uint32_t... K>
-constexpr std::array<PathKernel, sizeof...(K)> make_kernel_table(std::integer_sequence<uint32_t, K...>) {
-    return {&trace_path_kernel<K>...};
-}
-constexpr auto path_kernels = make_kernel_table(std::make_integer_sequence<uint32_t, kernel_feature::count>{});
+struct BvhKernel {
+    static Color trace(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng, PathStats* stats) {
+        return trace_path_with<K>(
+            scene, [&](const Ray& r, Hit* hit) { return scene.intersect_kernel<K>(r, 0.0f, infinity, hit); }, ray,
+            max_depth, rng, stats);
+    }
+};
+constexpr auto path_kernels = path_kernel_table<BvhKernel>();
 
 }  // namespace
 

@@ -6,6 +6,7 @@
 
 #include <immintrin.h>
 
+#include <bit>
 #include <cstdint>
 
 /// For the small functions of the traversal's inner loop: with a kernel compiled per feature set, GCC's
@@ -98,6 +99,21 @@ inline void store(float* p, F8 a) { _mm256_store_ps(p, a.v); }
 #endif
 inline int less_equal_bits(F4 a, F4 b) { return (a <= b).bits(); }
 inline void store(float* p, F4 a) { _mm_store_ps(p, a.v); }
+
+/// The lane with the smallest distance among the `hits` bits (all below `t_max`), the lowest lane on a tie,
+/// as a scalar loop over the lanes in order would choose; its distance in `t`. Precondition: hits != 0.
+inline int nearest_lane(int hits, F4 distance, float t_max, float* t) {
+    alignas(16) float d[4];
+    _mm_store_ps(d, distance.v);
+    int best = -1;
+    float best_t = t_max;
+    for (; hits; hits &= hits - 1) {
+        int i = std::countr_zero(static_cast<unsigned>(hits));
+        if (d[i] < best_t) best_t = d[i], best = i;
+    }
+    *t = best_t;
+    return best;
+}
 
 /// Three F4s: four 3-vectors, structure of arrays.
 struct V4 {
