@@ -162,7 +162,7 @@ TEST(WideBvh, LeavesHoldEachItemOnceInBlocksOfOneKindInsideEveryBoxAbove) {
         EXPECT_EQ(ref.kind, leaf_kinds[ref.index]);
         const std::vector<uint32_t>& items = leaves[ref.index];
         ASSERT_GE(items.size(), 1u);
-        ASSERT_LE(items.size(), 4u);
+        ASSERT_LE(items.size(), static_cast<size_t>(simd_width));
         full += items.size() == 4;
         for (uint32_t item : items) {
             ++seen[item];
@@ -188,8 +188,8 @@ TEST(WideBvh, ItemsOfOneKindFillMostBlocks) {
     std::vector<uint8_t> kinds(boxes.size(), wide_first_leaf_kind);
     size_t leaves = 0;
     WideBvh bvh = build_wide_bvh(boxes, kinds, [&](uint8_t, std::span<const uint32_t>) { return static_cast<uint32_t>(leaves++); });
-    // The SAH counts blocks of four, so leaves are mostly full: 4000 items in well under 4000 / 3 leaves.
-    EXPECT_LT(leaves, 4000u * 10 / 33);
+    // The SAH counts blocks of simd_width, so leaves are mostly full.
+    EXPECT_LT(leaves, 4000u * 10 / (33 * simd_width / 4));  // more than 3.3 (AVX2: 6.6) items per leaf
     // And nodes have more than three children on average: fewer nodes than half the leaves.
     EXPECT_LT(bvh.nodes.size(), leaves / 2);
 }

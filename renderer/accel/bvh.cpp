@@ -134,7 +134,7 @@ Bvh build_bvh(std::span<const Aabb> item_bounds, std::span<const uint8_t> item_k
         items.push_back({item_bounds[i], item_bounds[i].centroid(), static_cast<uint32_t>(i), kind});
     }
     if (items.empty()) return {};
-    Builder builder(items, std::clamp(max_leaf_items, 1u, 4u));
+    Builder builder(items, std::clamp(max_leaf_items, 1u, 8u));
     builder.build(0, static_cast<uint32_t>(items.size()), 0);
     return builder.take();
 }

@@ -28,7 +28,7 @@ struct Bvh {
 };
 
 /// Builds a BVH over items with the given bounds (binned surface-area heuristic), with leaves of at most
-/// `max_leaf_items` (1 to 4) items, all of one kind when `item_kinds` (one per item) is given. Empty boxes
+/// `max_leaf_items` (1 to 8) items, all of one kind when `item_kinds` (one per item) is given. Empty boxes
 /// are skipped.
 Bvh build_bvh(std::span<const Aabb> item_bounds, std::span<const uint8_t> item_kinds = {}, uint32_t max_leaf_items = 4);
 

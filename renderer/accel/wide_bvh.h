@@ -3,13 +3,14 @@
 // (structure of arrays), so that one SIMD slab test tells which of them a ray enters: 8 with AVX2 (one AVX
 // register per plane, Embree's BVH8), else 4 (SSE, BVH4). Collapsed from the binned-SAH binary BVH
 // (accel/bvh.h) by opening the largest child until the node is full. A child is an interior node or a leaf;
-// a leaf is one block of up to four items of one kind, which its owner lays out for a 4-wide test (spheres,
-// quads) or tests one by one. Built once; immutable while rendering. The width changes the order nodes are
+// a leaf is one block of up to simd_width items of one kind, which its owner lays out for one SIMD test
+// (spheres, quads) or tests one by one. Built once; immutable while rendering. The width changes the order nodes are
 // visited in, never which hit is nearest.
 
 #include "accel/bvh.h"
 #include "math/simd.h"
 
+#include <algorithm>
 #include <bit>
 #include <functional>
 
@@ -36,14 +37,9 @@ inline WideRef unpack_wide_ref(uint32_t packed) {
     return {packed & (wide_index_limit - 1), static_cast<uint8_t>(packed >> wide_index_bits)};
 }
 
-/// Children per node: one SIMD register of floats. (GLINT_FORCE_BVH4 keeps 4 on AVX2, to measure the two.)
-#if defined(__AVX2__) && !defined(GLINT_FORCE_BVH4)
-inline constexpr int wide_width = 8;
-using WideFloats = F8;
-#else
-inline constexpr int wide_width = 4;
-using WideFloats = F4;
-#endif
+/// Children per node: one SIMD register of floats.
+inline constexpr int wide_width = simd_width;
+using WideFloats = WideF;
 
 struct alignas(64) WideNode {
     /// Children's boxes, [plane][child]: planes lower x, y, z, then upper x, y, z. An empty slot has an
@@ -66,7 +62,8 @@ struct WideBvh {
 
 /// A leaf of items tested one by one (instances, boxes, media): their indices, ~0u in unused slots.
 struct ItemBlock {
-    uint32_t item[4] = {~0u, ~0u, ~0u, ~0u};
+    uint32_t item[simd_width];
+    ItemBlock() { std::fill(item, item + simd_width, ~0u); }
 };
 
 /// Stores a leaf's items (indices into the build's input, all of `kind`) and returns the leaf's index.
@@ -75,9 +72,10 @@ using MakeWideLeaf = std::function<uint32_t(uint8_t kind, std::span<const uint32
 /// Builds a wide BVH over items with the given bounds and leaf kinds (each >= wide_first_leaf_kind).
 /// Precondition: fewer than wide_index_limit items (compile_scene() refuses bigger groups), so that every
 /// node and leaf index fits its packed reference.
-/// `max_leaf_items` (1 to 4) bounds the items per leaf: 1 where an item costs much more than a box test.
+/// `max_leaf_items` (1 to simd_width) bounds the items per leaf: 1 where an item costs much more than a box
+/// test.
 WideBvh build_wide_bvh(std::span<const Aabb> item_bounds, std::span<const uint8_t> item_kinds,
-                       const MakeWideLeaf& make_leaf, uint32_t max_leaf_items = 4);
+                       const MakeWideLeaf& make_leaf, uint32_t max_leaf_items = simd_width);
 
 /// A ray prepared for slab tests against wide nodes: origin, reciprocal direction, and for each axis which
 /// plane row is the near one.
@@ -116,7 +114,7 @@ GLINT_HOT_INLINE int intersect_wide_node(const WideNode& node, const WideRay& r,
     W enter = max_or_second(nx, max_or_second(ny, max_or_second(nz, W(t_min))));
     W exit = min_or_second(fx, min_or_second(fy, min_or_second(fz, W(t_max))));
     *entry = enter;
-    return less_equal_bits(enter, exit * W(1.00000024f)) & node.occupied;
+    return (enter <= exit * W(1.00000024f)).bits() & node.occupied;
 }
 
 /// Visits, nearest first, every leaf whose box the ray enters before `t_max`, skipping those that start
@@ -151,7 +149,7 @@ bool traverse_wide_bvh(const WideBvh& bvh, const Ray& ray, float t_min, float& t
                     continue;
                 }
                 alignas(32) float distance[wide_width];
-                store(distance, entry);
+                entry.store(distance);
                 int i1 = std::countr_zero(static_cast<unsigned>(mask));
                 mask &= mask - 1;
                 if (mask == 0) {  // two: the nearer next, the other on the stack

@@ -1,8 +1,8 @@
 #pragma once
-// Four floats in one SSE register, for the wide BVH's node and leaf tests. Each operation rounds exactly as
-// the scalar one does (IEEE add, multiply, divide, square root; no fused multiply-add, see -ffp-contract=off),
-// so a 4-wide kernel reproduces its scalar reference bit for bit. SSE2 is the x86-64 baseline: every build,
-// portable or native, has it.
+// Floats in SIMD registers for the wide BVH's node and leaf tests: F4 (SSE, four lanes; every x86-64 build
+// has SSE2) and, in AVX2 builds, F8 (AVX, eight lanes), with the same operations. Each rounds exactly as the
+// scalar one does (IEEE add, multiply, divide, square root; no fused multiply-add, see -ffp-contract=off), so
+// a wide kernel reproduces its scalar reference bit for bit.
 
 #include <immintrin.h>
 
@@ -15,28 +15,6 @@
 
 namespace glint {
 
-struct Mask4;
-
-struct F4 {
-    __m128 v;
-
-    F4() = default;
-    F4(__m128 x) : v(x) {}
-    explicit F4(float x) : v(_mm_set1_ps(x)) {}
-    static F4 load(const float* p) { return _mm_load_ps(p); }  ///< p 16-byte aligned
-
-    friend F4 operator+(F4 a, F4 b) { return _mm_add_ps(a.v, b.v); }
-    friend F4 operator-(F4 a, F4 b) { return _mm_sub_ps(a.v, b.v); }
-    friend F4 operator*(F4 a, F4 b) { return _mm_mul_ps(a.v, b.v); }
-    friend F4 operator/(F4 a, F4 b) { return _mm_div_ps(a.v, b.v); }
-    friend F4 operator-(F4 a) { return _mm_xor_ps(a.v, _mm_set1_ps(-0.0f)); }
-    float operator[](int i) const {
-        alignas(16) float f[4];
-        _mm_store_ps(f, v);
-        return f[i];
-    }
-};
-
 /// Lane masks: all bits set where true.
 struct Mask4 {
     __m128 v;
@@ -48,12 +26,34 @@ struct Mask4 {
     bool any() const { return bits() != 0; }
 };
 
-// Comparisons are ordered: false for a NaN lane, as the scalar operators are.
-inline Mask4 operator<(F4 a, F4 b) { return _mm_cmplt_ps(a.v, b.v); }
-inline Mask4 operator<=(F4 a, F4 b) { return _mm_cmple_ps(a.v, b.v); }
-inline Mask4 operator>(F4 a, F4 b) { return _mm_cmpgt_ps(a.v, b.v); }
-inline Mask4 operator>=(F4 a, F4 b) { return _mm_cmpge_ps(a.v, b.v); }
-inline Mask4 operator==(F4 a, F4 b) { return _mm_cmpeq_ps(a.v, b.v); }
+struct F4 {
+    static constexpr int width = 4;
+    using Mask = Mask4;
+    __m128 v;
+
+    F4() = default;
+    F4(__m128 x) : v(x) {}
+    explicit F4(float x) : v(_mm_set1_ps(x)) {}
+    static F4 load(const float* p) { return _mm_load_ps(p); }  ///< p 16-byte aligned
+    void store(float* p) const { _mm_store_ps(p, v); }  ///< p 16-byte aligned
+
+    friend F4 operator+(F4 a, F4 b) { return _mm_add_ps(a.v, b.v); }
+    friend F4 operator-(F4 a, F4 b) { return _mm_sub_ps(a.v, b.v); }
+    friend F4 operator*(F4 a, F4 b) { return _mm_mul_ps(a.v, b.v); }
+    friend F4 operator/(F4 a, F4 b) { return _mm_div_ps(a.v, b.v); }
+    friend F4 operator-(F4 a) { return _mm_xor_ps(a.v, _mm_set1_ps(-0.0f)); }
+    // Comparisons are ordered: false for a NaN lane, as the scalar operators are.
+    friend Mask4 operator<(F4 a, F4 b) { return _mm_cmplt_ps(a.v, b.v); }
+    friend Mask4 operator<=(F4 a, F4 b) { return _mm_cmple_ps(a.v, b.v); }
+    friend Mask4 operator>(F4 a, F4 b) { return _mm_cmpgt_ps(a.v, b.v); }
+    friend Mask4 operator>=(F4 a, F4 b) { return _mm_cmpge_ps(a.v, b.v); }
+    friend Mask4 operator==(F4 a, F4 b) { return _mm_cmpeq_ps(a.v, b.v); }
+    float operator[](int i) const {
+        alignas(16) float f[4];
+        store(f);
+        return f[i];
+    }
+};
 
 /// a where the mask is set, else b.
 inline F4 select(Mask4 m, F4 a, F4 b) {
@@ -77,34 +77,71 @@ inline F4 max_or_second(F4 a, F4 b) { return _mm_max_ps(a.v, b.v); }
 inline F4 min_or_second(F4 a, F4 b) { return _mm_min_ps(a.v, b.v); }
 
 #ifdef __AVX2__
-/// Eight floats in one AVX register, for the 8-wide BVH nodes of AVX2 builds: the same operations as F4.
+struct Mask8 {
+    __m256 v;
+    Mask8(__m256 x) : v(x) {}
+    friend Mask8 operator&(Mask8 a, Mask8 b) { return _mm256_and_ps(a.v, b.v); }
+    friend Mask8 operator|(Mask8 a, Mask8 b) { return _mm256_or_ps(a.v, b.v); }
+    friend Mask8 operator~(Mask8 a) { return _mm256_xor_ps(a.v, _mm256_castsi256_ps(_mm256_set1_epi32(-1))); }
+    int bits() const { return _mm256_movemask_ps(v); }
+    bool any() const { return bits() != 0; }
+};
+
+/// Eight floats in one AVX register: the operations of F4, eight at a time.
 struct F8 {
+    static constexpr int width = 8;
+    using Mask = Mask8;
     __m256 v;
 
     F8() = default;
     F8(__m256 x) : v(x) {}
     explicit F8(float x) : v(_mm256_set1_ps(x)) {}
     static F8 load(const float* p) { return _mm256_load_ps(p); }  ///< p 32-byte aligned
+    void store(float* p) const { _mm256_store_ps(p, v); }  ///< p 32-byte aligned
 
     friend F8 operator+(F8 a, F8 b) { return _mm256_add_ps(a.v, b.v); }
     friend F8 operator-(F8 a, F8 b) { return _mm256_sub_ps(a.v, b.v); }
     friend F8 operator*(F8 a, F8 b) { return _mm256_mul_ps(a.v, b.v); }
+    friend F8 operator/(F8 a, F8 b) { return _mm256_div_ps(a.v, b.v); }
+    friend F8 operator-(F8 a) { return _mm256_xor_ps(a.v, _mm256_set1_ps(-0.0f)); }
+    friend Mask8 operator<(F8 a, F8 b) { return _mm256_cmp_ps(a.v, b.v, _CMP_LT_OQ); }
+    friend Mask8 operator<=(F8 a, F8 b) { return _mm256_cmp_ps(a.v, b.v, _CMP_LE_OQ); }
+    friend Mask8 operator>(F8 a, F8 b) { return _mm256_cmp_ps(a.v, b.v, _CMP_GT_OQ); }
+    friend Mask8 operator>=(F8 a, F8 b) { return _mm256_cmp_ps(a.v, b.v, _CMP_GE_OQ); }
+    friend Mask8 operator==(F8 a, F8 b) { return _mm256_cmp_ps(a.v, b.v, _CMP_EQ_OQ); }
+    float operator[](int i) const {
+        alignas(32) float f[8];
+        store(f);
+        return f[i];
+    }
 };
-/// Bit i set for a lane i where a <= b (ordered: false for NaN).
-inline int less_equal_bits(F8 a, F8 b) { return _mm256_movemask_ps(_mm256_cmp_ps(a.v, b.v, _CMP_LE_OQ)); }
-/// maxps / minps: the second operand when either is NaN, as for F4.
+
+inline F8 select(Mask8 m, F8 a, F8 b) { return _mm256_blendv_ps(b.v, a.v, m.v); }
+inline F8 sqrt(F8 a) { return _mm256_sqrt_ps(a.v); }
+inline F8 abs(F8 a) { return _mm256_andnot_ps(_mm256_set1_ps(-0.0f), a.v); }
+inline F8 copysign(F8 magnitude, F8 sign) {
+    __m256 s = _mm256_set1_ps(-0.0f);
+    return _mm256_or_ps(_mm256_andnot_ps(s, magnitude.v), _mm256_and_ps(s, sign.v));
+}
 inline F8 max_or_second(F8 a, F8 b) { return _mm256_max_ps(a.v, b.v); }
 inline F8 min_or_second(F8 a, F8 b) { return _mm256_min_ps(a.v, b.v); }
-inline void store(float* p, F8 a) { _mm256_store_ps(p, a.v); }
 #endif
-inline int less_equal_bits(F4 a, F4 b) { return (a <= b).bits(); }
-inline void store(float* p, F4 a) { _mm_store_ps(p, a.v); }
+
+/// The widest register this build has: F8 with AVX2, else F4 (GLINT_FORCE_BVH4 keeps F4 on AVX2, to measure
+/// the two). The wide BVH's nodes have this many children and its leaf blocks this many items.
+#if defined(__AVX2__) && !defined(GLINT_FORCE_BVH4)
+using WideF = F8;
+#else
+using WideF = F4;
+#endif
+inline constexpr int simd_width = WideF::width;
 
 /// The lane with the smallest distance among the `hits` bits (all below `t_max`), the lowest lane on a tie,
 /// as a scalar loop over the lanes in order would choose; its distance in `t`. Precondition: hits != 0.
-inline int nearest_lane(int hits, F4 distance, float t_max, float* t) {
-    alignas(16) float d[4];
-    _mm_store_ps(d, distance.v);
+template <class F>
+GLINT_HOT_INLINE int nearest_lane(int hits, F distance, float t_max, float* t) {
+    alignas(32) float d[F::width];
+    distance.store(d);
     int best = -1;
     float best_t = t_max;
     for (; hits; hits &= hits - 1) {
@@ -115,17 +152,27 @@ inline int nearest_lane(int hits, F4 distance, float t_max, float* t) {
     return best;
 }
 
-/// Three F4s: four 3-vectors, structure of arrays.
-struct V4 {
-    F4 x, y, z;
+/// Three registers: F::width 3-vectors, structure of arrays.
+template <class F>
+struct V3 {
+    F x, y, z;
+    static V3 load(const float* x, const float* y, const float* z) { return {F::load(x), F::load(y), F::load(z)}; }
+    static V3 broadcast(float x, float y, float z) { return {F(x), F(y), F(z)}; }
 };
-inline V4 operator+(const V4& a, const V4& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline V4 operator-(const V4& a, const V4& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-inline V4 operator*(F4 s, const V4& a) { return {s * a.x, s * a.y, s * a.z}; }
+template <class F>
+V3<F> operator+(const V3<F>& a, const V3<F>& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+template <class F>
+V3<F> operator-(const V3<F>& a, const V3<F>& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+template <class F>
+V3<F> operator*(F s, const V3<F>& a) { return {s * a.x, s * a.y, s * a.z}; }
+template <class F>
+V3<F> abs(const V3<F>& a) { return {abs(a.x), abs(a.y), abs(a.z)}; }
 /// The dot product in glm's order, (x x' + y y') + z z', so that it rounds as the scalar one does.
-inline F4 dot(const V4& a, const V4& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+template <class F>
+F dot(const V3<F>& a, const V3<F>& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 /// The cross product in glm's order of operations.
-inline V4 cross(const V4& a, const V4& b) {
+template <class F>
+V3<F> cross(const V3<F>& a, const V3<F>& b) {
     return {a.y * b.z - b.y * a.z, a.z * b.x - b.z * a.x, a.x * b.y - b.x * a.y};
 }
 

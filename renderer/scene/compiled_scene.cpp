@@ -104,7 +104,6 @@ template <bool any_hit, uint32_t K>
 bool intersect_blas(const Blas& blas, uint32_t inst_index, const Ray& r, float world_length, float t_min, float& t_max,
                     Hit* hit) {
     constexpr bool motion = (K & kernel_feature::motion) != 0;
-    constexpr bool media = (K & kernel_feature::media) != 0;
     return traverse_wide_bvh<any_hit>(blas.bvh, r, t_min, t_max, [&](WideRef leaf, float& tmax) __attribute__((always_inline)) {
         switch (leaf.kind) {
             case leaf_spheres: {
@@ -114,6 +113,16 @@ bool intersect_blas(const Blas& blas, uint32_t inst_index, const Ray& r, float w
                 if (lane < 0) return false;
                 tmax = t;
                 *hit = {t, inst_index, block.prim[lane], Vec2(0.0f), 0, SurfaceKind::closed};
+                return true;
+            }
+            case leaf_boxes: {
+                const BoxBlock& block = blas.box_blocks[leaf.index];
+                float t;
+                int face;
+                int lane = intersect_box_block(block, r, t_min, tmax, &t, &face);
+                if (lane < 0) return false;
+                tmax = t;
+                *hit = {t, inst_index, block.prim[lane], Vec2(0.0f), static_cast<uint8_t>(face), SurfaceKind::closed};
                 return true;
             }
             case leaf_quads: {
@@ -126,7 +135,8 @@ bool intersect_blas(const Blas& blas, uint32_t inst_index, const Ray& r, float w
                 *hit = {t, inst_index, block.prim[lane], uv, 0, SurfaceKind::planar};
                 return true;
             }
-            default: {
+            default: {  // media: only scenes with them have such leaves
+                if constexpr ((K & kernel_feature::media) == 0) return false;
                 const ItemBlock& block = blas.item_blocks[leaf.index];
                 bool found = false;
                 for (uint32_t prim_index : block.item) {
@@ -134,14 +144,8 @@ bool intersect_blas(const Blas& blas, uint32_t inst_index, const Ray& r, float w
                     float t;
                     Vec2 uv(0.0f);
                     uint8_t face = 0;
-                    if constexpr (media) {
-                        if (!intersect_prim(blas, prim_index, inst_index, r, world_length, t_min, tmax, &t, &uv, &face))
-                            continue;
-                    } else {  // without media, the leaves tested one by one hold boxes only
-                        int f;
-                        if (!intersect_box(blas.boxes[blas.prims[prim_index].index], r, t_min, tmax, &t, &f)) continue;
-                        face = static_cast<uint8_t>(f);
-                    }
+                    if (!intersect_prim(blas, prim_index, inst_index, r, world_length, t_min, tmax, &t, &uv, &face))
+                        continue;
                     tmax = t;
                     *hit = {t, inst_index, prim_index, uv, face, kind_of(blas.prims[prim_index].type)};
                     found = true;
@@ -466,7 +470,7 @@ public:
         std::vector<uint8_t> kinds(instance_bounds.size(), leaf_items);
         // One instance per leaf when any is transformed: carrying a ray into an instance costs far more than
         // the box test that can spare it. Identity instances cost nothing to enter and share leaves.
-        auto tlas_leaf_items = [&] { return m_out.features.transformed_instances ? 1u : 4u; };
+        auto tlas_leaf_items = [&] { return m_out.features.transformed_instances ? 1u : static_cast<uint32_t>(simd_width); };
         m_out.tlas = build_wide_bvh(instance_bounds, kinds, [&](uint8_t, std::span<const uint32_t> items) {
             ItemBlock block;
             std::copy(items.begin(), items.end(), block.item);
@@ -752,7 +756,10 @@ private:
         kinds.reserve(blas.prims.size());
         for (const Primitive& prim : blas.prims) {
             bounds.push_back(primitive_bounds(blas, prim, m_time0, m_time1));
-            kinds.push_back(prim.type == PrimType::sphere ? leaf_spheres : prim.type == PrimType::quad ? leaf_quads : leaf_items);
+            kinds.push_back(prim.type == PrimType::sphere ? leaf_spheres
+                            : prim.type == PrimType::quad ? leaf_quads
+                            : prim.type == PrimType::box  ? leaf_boxes
+                                                          : leaf_items);
         }
         blas.bvh = build_wide_bvh(bounds, kinds, [&](uint8_t kind, std::span<const uint32_t> items) {
             return make_leaf_block(blas, kind, items);
@@ -773,6 +780,12 @@ private:
                 for (size_t i = 0; i < items.size(); ++i) block.set(int(i), blas.quads[blas.prims[items[i]].index], items[i]);
                 blas.quad_blocks.push_back(block);
                 return static_cast<uint32_t>(blas.quad_blocks.size() - 1);
+            }
+            case leaf_boxes: {
+                BoxBlock block = BoxBlock::make_empty();
+                for (size_t i = 0; i < items.size(); ++i) block.set(int(i), blas.boxes[blas.prims[items[i]].index], items[i]);
+                blas.box_blocks.push_back(block);
+                return static_cast<uint32_t>(blas.box_blocks.size() - 1);
             }
             default: {
                 ItemBlock block;

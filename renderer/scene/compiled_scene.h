@@ -5,7 +5,7 @@
 // change in place without touching geometry.
 
 #include "accel/wide_bvh.h"
-#include "geometry/box.h"
+#include "geometry/box_block.h"
 #include "geometry/plane.h"
 #include "geometry/quad_block.h"
 #include "geometry/sphere_block.h"
@@ -32,11 +32,12 @@ struct Primitive {
     float density = 0.0f;  ///< media: extinction per world unit of length
 };
 
-/// Leaf kinds of a BLAS's wide BVH: surface spheres and quads in 4-wide blocks, anything else (boxes, media)
-/// as primitive indices tested one by one. The TLAS's leaves are blocks of instance indices.
+/// Leaf kinds of a BLAS's wide BVH: surface spheres, quads and boxes in blocks tested a register at a time,
+/// media as primitive indices tested one by one. The TLAS's leaves are blocks of instance indices.
 inline constexpr uint8_t leaf_spheres = wide_first_leaf_kind;
 inline constexpr uint8_t leaf_quads = wide_first_leaf_kind + 1;
 inline constexpr uint8_t leaf_items = wide_first_leaf_kind + 2;
+inline constexpr uint8_t leaf_boxes = wide_first_leaf_kind + 3;
 
 /// The primitives of one group in the group's own (object) space, under their BVH.
 struct Blas {
@@ -49,11 +50,13 @@ struct Blas {
     WideBvh bvh;
     std::vector<SphereBlock> sphere_blocks;  ///< leaves of kind leaf_spheres
     std::vector<QuadBlock> quad_blocks;  ///< leaves of kind leaf_quads
+    std::vector<BoxBlock> box_blocks;  ///< leaves of kind leaf_boxes
     std::vector<ItemBlock> item_blocks;  ///< leaves of kind leaf_items: indices into prims
     /// Bytes of the BVH and its leaf blocks.
     size_t bvh_bytes() const {
         return bvh.nodes.size() * sizeof(WideNode) + sphere_blocks.size() * sizeof(SphereBlock) +
-               quad_blocks.size() * sizeof(QuadBlock) + item_blocks.size() * sizeof(ItemBlock);
+               quad_blocks.size() * sizeof(QuadBlock) + box_blocks.size() * sizeof(BoxBlock) +
+               item_blocks.size() * sizeof(ItemBlock);
     }
 };
 
