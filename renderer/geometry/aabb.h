@@ -52,7 +52,7 @@ inline float intersect_aabb(const Aabb& box, Vec3 origin, Vec3 inv_dir, float t_
     // Near and far planes by the sign bit of the reciprocal, so that -0 (inv = -inf) counts as negative. A
     // ray lying in a slab's plane, parallel to it, gives 0 * inf = NaN for that plane, which max_or_second /
     // min_or_second drop: the closed slab holds the ray for every t, as it should (pbrt-v4's
-    // Bounds3::IntersectP drops the NaN the same way). The wide BVH's node test does exactly this 4-wide.
+    // Bounds3::IntersectP drops the NaN the same way). The wide BVH's node test does exactly this, a register of boxes at a time.
     float enter = t_min, exit = t_max;
     for (int axis = 2; axis >= 0; --axis) {
         bool negative = std::signbit(inv_dir[axis]);
