@@ -281,3 +281,21 @@ TEST(Occlusion, AnyHitAgreesWithTheClosestHitWithinEveryDistance) {
     EXPECT_GT(occluded, 5000);
     EXPECT_GT(clear, 5000);
 }
+
+TEST(Bvh, ParallelBuildGivesTheSerialBuildsTreeNodeForNode) {
+    Rng rng(12, 12);
+    std::vector<Aabb> boxes;
+    for (int i = 0; i < 300000; ++i) {
+        Vec3 c = random_vec(rng, -1000, 1000);
+        boxes.push_back(Aabb{c, c + random_vec(rng, 0, 3)});
+    }
+    Bvh serial = build_bvh(boxes, {}, 4, false), parallel = build_bvh(boxes, {}, 4, true);
+    ASSERT_EQ(serial.nodes.size(), parallel.nodes.size());
+    ASSERT_EQ(serial.items, parallel.items);
+    for (size_t i = 0; i < serial.nodes.size(); ++i) {
+        const BvhNode &a = serial.nodes[i], &b = parallel.nodes[i];
+        ASSERT_TRUE(a.offset == b.offset && a.count == b.count && a.axis == b.axis && a.bounds.lower == b.bounds.lower &&
+                    a.bounds.upper == b.bounds.upper)
+            << "node " << i;
+    }
+}

@@ -1,6 +1,7 @@
 #include "accel/bvh.h"
 
 #include <algorithm>
+#include <thread>
 
 namespace glint {
 namespace {
@@ -14,9 +15,15 @@ struct BuildItem {
     uint8_t kind;
 };
 
+// Subtrees of at least this many items, down to this depth, are built on their own threads (at most four
+// at once): the tree is the same as a serial build's, node for node.
+constexpr uint32_t parallel_items = 50000;
+constexpr int parallel_depth = 2;
+
 class Builder {
 public:
-    Builder(std::vector<BuildItem>& items, uint32_t max_leaf_items) : m_items(items), m_max_leaf_items(max_leaf_items) {}
+    Builder(std::vector<BuildItem>& items, uint32_t max_leaf_items, bool parallel)
+        : m_items(items), m_max_leaf_items(max_leaf_items), m_parallel(parallel) {}
 
     uint32_t build(uint32_t begin, uint32_t end, int depth) {
         uint32_t node_index = static_cast<uint32_t>(m_bvh.nodes.size());
@@ -96,8 +103,20 @@ public:
             std::nth_element(m_items.begin() + begin, m_items.begin() + mid, m_items.begin() + end,
                              [axis](const BuildItem& a, const BuildItem& b) { return a.centroid[axis] < b.centroid[axis]; });
         }
-        build(begin, mid, depth + 1);
-        uint32_t second = build(mid, end, depth + 1);
+        uint32_t second;
+        if (m_parallel && count >= parallel_items && depth < parallel_depth) {
+            // The two halves touch disjoint ranges of the items: build them apart, then append them in the
+            // order a serial build lays them out.
+            Builder left(m_items, m_max_leaf_items, true), right(m_items, m_max_leaf_items, true);
+            std::thread worker([&] { left.build(begin, mid, depth + 1); });
+            right.build(mid, end, depth + 1);
+            worker.join();
+            append(left.m_bvh);
+            second = append(right.m_bvh);
+        } else {
+            build(begin, mid, depth + 1);
+            second = build(mid, end, depth + 1);
+        }
         m_bvh.nodes[node_index].offset = second;
         m_bvh.nodes[node_index].axis = static_cast<uint8_t>(axis);
         return node_index;
@@ -106,6 +125,18 @@ public:
     Bvh take() { return std::move(m_bvh); }
 
 private:
+    /// Appends a subtree built apart, moving its node and item indices past what is here; returns the index
+    /// of its root.
+    uint32_t append(const Bvh& sub) {
+        uint32_t base_node = static_cast<uint32_t>(m_bvh.nodes.size()), base_item = static_cast<uint32_t>(m_bvh.items.size());
+        for (BvhNode node : sub.nodes) {
+            node.offset += node.is_leaf() ? base_item : base_node;
+            m_bvh.nodes.push_back(node);
+        }
+        m_bvh.items.insert(m_bvh.items.end(), sub.items.begin(), sub.items.end());
+        return base_node;
+    }
+
     uint32_t make_leaf(uint32_t node_index, uint32_t begin, uint32_t end) {
         BvhNode& node = m_bvh.nodes[node_index];
         node.offset = static_cast<uint32_t>(m_bvh.items.size());
@@ -120,12 +151,14 @@ private:
 
     std::vector<BuildItem>& m_items;
     uint32_t m_max_leaf_items;
+    bool m_parallel;
     Bvh m_bvh;
 };
 
 }  // namespace
 
-Bvh build_bvh(std::span<const Aabb> item_bounds, std::span<const uint8_t> item_kinds, uint32_t max_leaf_items) {
+Bvh build_bvh(std::span<const Aabb> item_bounds, std::span<const uint8_t> item_kinds, uint32_t max_leaf_items,
+              bool parallel) {
     std::vector<BuildItem> items;
     items.reserve(item_bounds.size());
     for (size_t i = 0; i < item_bounds.size(); ++i) {
@@ -134,7 +167,7 @@ Bvh build_bvh(std::span<const Aabb> item_bounds, std::span<const uint8_t> item_k
         items.push_back({item_bounds[i], item_bounds[i].centroid(), static_cast<uint32_t>(i), kind});
     }
     if (items.empty()) return {};
-    Builder builder(items, std::clamp(max_leaf_items, 1u, 8u));
+    Builder builder(items, std::clamp(max_leaf_items, 1u, 8u), parallel);
     builder.build(0, static_cast<uint32_t>(items.size()), 0);
     return builder.take();
 }

@@ -29,7 +29,8 @@ struct Bvh {
 
 /// Builds a BVH over items with the given bounds (binned surface-area heuristic), with leaves of at most
 /// `max_leaf_items` (1 to 8) items, all of one kind when `item_kinds` (one per item) is given. Empty boxes
-/// are skipped.
-Bvh build_bvh(std::span<const Aabb> item_bounds, std::span<const uint8_t> item_kinds = {}, uint32_t max_leaf_items = 4);
+/// are skipped. With `parallel`, big subtrees are built on threads of their own; the tree is the same.
+Bvh build_bvh(std::span<const Aabb> item_bounds, std::span<const uint8_t> item_kinds = {}, uint32_t max_leaf_items = 4,
+              bool parallel = true);
 
 }  // namespace glint
