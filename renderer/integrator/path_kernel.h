@@ -34,7 +34,7 @@ Color trace_path_with(const CompiledScene& scene, Intersect&& intersect, Ray ray
         }
         if (rehit_is_error && hit.instance == left_instance && hit.prim == left_prim) ++self_hits;
         uint32_t material_index = 0;
-        ShadingPoint sp = scene.shading_point(ray, hit, &material_index);
+        ShadingPoint sp = scene.shading_point_kernel<K>(ray, hit, &material_index);
         const Material& material = scene.materials[material_index];
         Color value(1.0f);
         if (material_uses_texture(material)) {

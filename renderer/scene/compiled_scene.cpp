@@ -194,7 +194,9 @@ bool CompiledScene::intersect_kernel(const Ray& ray, float t_min, float t_max, H
 }
 
 // One kernel per subset of kernel_feature bits (kernel_feature::count of them), for select_path_kernel().
-#define GLINT_INTERSECT_KERNEL(K) template bool CompiledScene::intersect_kernel<K>(const Ray&, float, float, Hit*) const;
+#define GLINT_INTERSECT_KERNEL(K)                                                              \
+    template bool CompiledScene::intersect_kernel<K>(const Ray&, float, float, Hit*) const;    \
+    template ShadingPoint CompiledScene::shading_point_kernel<K>(const Ray&, const Hit&, uint32_t*) const;
 GLINT_INTERSECT_KERNEL(0) GLINT_INTERSECT_KERNEL(1) GLINT_INTERSECT_KERNEL(2) GLINT_INTERSECT_KERNEL(3) GLINT_INTERSECT_KERNEL(4) GLINT_INTERSECT_KERNEL(5) GLINT_INTERSECT_KERNEL(6) GLINT_INTERSECT_KERNEL(7)
 GLINT_INTERSECT_KERNEL(8) GLINT_INTERSECT_KERNEL(9) GLINT_INTERSECT_KERNEL(10) GLINT_INTERSECT_KERNEL(11) GLINT_INTERSECT_KERNEL(12) GLINT_INTERSECT_KERNEL(13) GLINT_INTERSECT_KERNEL(14) GLINT_INTERSECT_KERNEL(15)
 GLINT_INTERSECT_KERNEL(16) GLINT_INTERSECT_KERNEL(17) GLINT_INTERSECT_KERNEL(18) GLINT_INTERSECT_KERNEL(19) GLINT_INTERSECT_KERNEL(20) GLINT_INTERSECT_KERNEL(21) GLINT_INTERSECT_KERNEL(22) GLINT_INTERSECT_KERNEL(23)
@@ -248,7 +250,9 @@ bool CompiledScene::intersect_brute_force(const Ray& ray, float t_min, float t_m
     return any;
 }
 
-ShadingPoint CompiledScene::shading_point(const Ray& ray, const Hit& hit, uint32_t* material) const {
+template <uint32_t K>
+ShadingPoint CompiledScene::shading_point_kernel(const Ray& ray, const Hit& hit, uint32_t* material) const {
+    constexpr bool transforms = (K & kernel_feature::transforms) != 0;
     ShadingPoint sp;
     Vec3 n_world;
     if (hit.instance == plane_hit) {
@@ -268,9 +272,10 @@ ShadingPoint CompiledScene::shading_point(const Ray& ray, const Hit& hit, uint32
         switch (prim.type) {
             case PrimType::sphere: {
                 const Sphere& s = blas.spheres[prim.index];
-                p_object = sphere_surface_point(s, to_object(inst, ray), hit.t, &e_object, &n_object);
+                p_object = sphere_surface_point(s, transforms ? to_object(inst, ray) : ray, hit.t, &e_object, &n_object);
                 // Only image textures read uv; the inverse trigonometry is skipped for everything else.
-                if (textures[materials[prim.material].texture].type == TextureType::image) sp.uv = sphere_uv(n_object);
+                if constexpr ((K & kernel_feature::textures) != 0)
+                    if (textures[materials[prim.material].texture].type == TextureType::image) sp.uv = sphere_uv(n_object);
                 break;
             }
             case PrimType::quad: {
@@ -288,7 +293,7 @@ ShadingPoint CompiledScene::shading_point(const Ray& ray, const Hit& hit, uint32
             }
             case PrimType::box: {
                 const Aabb& box = blas.boxes[prim.index];
-                p_object = box_surface_point(box, to_object(inst, ray), hit.t, hit.face);
+                p_object = box_surface_point(box, transforms ? to_object(inst, ray) : ray, hit.t, hit.face);
                 n_object = box_face_normal(hit.face);
                 sp.uv = box_face_uv(box, p_object, hit.face);
                 break;
@@ -302,7 +307,7 @@ ShadingPoint CompiledScene::shading_point(const Ray& ray, const Hit& hit, uint32
                 sp.front_face = true;
                 return sp;
         }
-        if (inst.identity) {
+        if (!transforms || inst.identity) {
             sp.p = p_object;
             sp.p_error = e_object;
             n_world = n_object;

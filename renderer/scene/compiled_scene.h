@@ -177,7 +177,12 @@ public:
     bool intersect_brute_force(const Ray& ray, float t_min, float t_max, Hit* hit) const;
     /// Surface data at a hit of `ray`, in world space, and the material there: the point re-projected onto
     /// the surface with its error bound, the normal, the face and the texture coordinates.
-    ShadingPoint shading_point(const Ray& ray, const Hit& hit, uint32_t* material) const;
+    ShadingPoint shading_point(const Ray& ray, const Hit& hit, uint32_t* material) const {
+        return shading_point_kernel<kernel_feature::all>(ray, hit, material);
+    }
+    /// shading_point() compiled for the kernel_feature bits K (instantiated for every K, as intersect_kernel).
+    template <uint32_t K>
+    ShadingPoint shading_point_kernel(const Ray& ray, const Hit& hit, uint32_t* material) const;
     /// Whether the hit is inside a medium rather than on a surface.
     bool is_medium_hit(const Hit& hit) const { return surface_kind(hit) == SurfaceKind::medium; }
     SurfaceKind surface_kind(const Hit& hit) const { return hit.kind; }
