@@ -164,6 +164,14 @@ bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, fl
     if (any_hit && any) return true;
     // Only media read the ray's length in world units (their density is per world unit).
     float world_length = (K & kernel_feature::media) ? length(ray.direction) : 1.0f;
+    // A scene of one group placed once, untransformed (no instances at all), has nothing for a TLAS to
+    // choose: its BLAS is the whole scene, and its own root box culls as well as the TLAS's would. (A scene
+    // with transformed instances never is one.)
+    if constexpr ((K & kernel_feature::transforms) == 0)
+        if (scene.instances.size() == 1)
+            return intersect_blas<any_hit, K>(scene.blases[scene.instances[0].blas], 0, ray, world_length, t_min, t_max,
+                                              hit) ||
+                   any;
     any |= traverse_wide_bvh<any_hit>(scene.tlas, ray, t_min, t_max, [&](WideRef leaf, float& tmax) {
         bool found = false;
         for (uint32_t inst_index : scene.tlas_blocks[leaf.index].item) {
