@@ -11,14 +11,22 @@ namespace {
 /// boundary (or from t_min when it starts inside), a hit when that falls before the exit. U is hashed from
 /// the ray's key and the primitive's identity, so the test is a pure function of its inputs and two media
 /// along one ray draw independent flights.
-bool intersect_medium(float t_enter, float t_exit, float density, uint32_t identity, const Ray& ray,
-                      float world_length, float t_min, float t_max, float* t) {
+/// -ln(1 - u) >= u, so a free flight cannot end within `length` (world units) when u is at least
+/// length * density: that answer needs no logarithm. The margin of 2^-20 is far above the rounding of log1p
+/// and the divisions, so the early answer is always the one the full test gives.
+inline bool flight_surely_beyond(float u, float length, float density) { return u >= length * density * (1.0f + 0x1p-20f); }
+
+/// The medium's random number for this ray.
+inline float medium_u(const Ray& ray, uint32_t identity) { return unit_float(hash32(ray.key, identity)); }
+
+bool intersect_medium(float t_enter, float t_exit, float density, float u, float world_length, float t_min,
+                      float t_max, float* t) {
     t_enter = std::fmax(t_enter, t_min);
     t_exit = std::fmin(t_exit, t_max);
     if (!(t_enter < t_exit)) return false;
-    float u = unit_float(hash32(ray.key, identity));
-    float flight = -std::log1p(-u) / density;
     float inside = (t_exit - t_enter) * world_length;
+    if (flight_surely_beyond(u, inside, density)) return false;
+    float flight = -std::log1p(-u) / density;
     if (!(flight < inside)) return false;
     *t = t_enter + flight / world_length;
     return *t > t_min && *t < t_max;
@@ -56,18 +64,21 @@ bool intersect_prim(const Blas& blas, uint32_t prim_index, uint32_t instance, co
             *face = static_cast<uint8_t>(f);
             return true;
         }
-        case PrimType::medium_sphere: {
-            float t0, t1;
-            if (!sphere_line_interval(blas.spheres[prim.index], ray, &t0, &t1)) return false;
-            return intersect_medium(t0, t1, prim.density, instance * 0x9e3779b9u + prim_index, ray, world_length,
-                                    t_min, t_max, t);
-        }
+        case PrimType::medium_sphere:
         case PrimType::medium_box: {
+            // The part of the ray inside the medium is at most (t_max - t_min) long (both rounded
+            // monotonically), so a flight surely beyond that needs no boundary test at all: once the
+            // surfaces have shortened t_max (media are tested last), that is most rays through thin fog.
+            float u = medium_u(ray, instance * 0x9e3779b9u + prim_index);
+            if (flight_surely_beyond(u, (t_max - t_min) * world_length, prim.density)) return false;
             float t0, t1;
-            int f0, f1;
-            if (!box_line_interval(blas.boxes[prim.index], ray, &t0, &t1, &f0, &f1)) return false;
-            return intersect_medium(t0, t1, prim.density, instance * 0x9e3779b9u + prim_index, ray, world_length,
-                                    t_min, t_max, t);
+            if (prim.type == PrimType::medium_sphere) {
+                if (!sphere_line_interval(blas.spheres[prim.index], ray, &t0, &t1)) return false;
+            } else {
+                int f0, f1;
+                if (!box_line_interval(blas.boxes[prim.index], ray, &t0, &t1, &f0, &f1)) return false;
+            }
+            return intersect_medium(t0, t1, prim.density, u, world_length, t_min, t_max, t);
         }
     }
     return false;
@@ -98,11 +109,54 @@ bool intersect_planes(const std::vector<PlanePrim>& planes, const Ray& ray, floa
 
 namespace {
 
+/// Media leaves met during a traversal, tested only once every surface has been: a medium's free flight
+/// is then compared with the distance to the nearest surface rather than to the far side of the medium, so
+/// the test can mostly stop before its logarithm (intersect_medium). The nearest hit is the same whatever
+/// the order. Leaves beyond its capacity are tested at once.
+struct DeferredMedia {
+    static constexpr int capacity = 8;
+    // No member initialisers (Ray has them): the buffer must not be filled on every query.
+    struct Entry {
+        const Blas* blas;
+        uint32_t instance, block;
+        Vec3 origin, direction;  ///< the ray in the BLAS's space
+        float time;
+        uint32_t key;
+        Ray ray() const {
+            Ray r;
+            r.origin = origin, r.direction = direction, r.time = time, r.key = key;
+            return r;
+        }
+    };
+    Entry entries[capacity];
+    int count = 0;
+};
+
+/// Tests the media leaf `block` of `blas`, shortening t_max on a hit.
+template <bool any_hit>
+bool intersect_media_leaf(const Blas& blas, uint32_t inst_index, uint32_t block_index, const Ray& r, float world_length,
+                          float t_min, float& t_max, Hit* hit) {
+    const ItemBlock& block = blas.item_blocks[block_index];
+    bool found = false;
+    for (uint32_t prim_index : block.item) {
+        if (prim_index == ~0u) break;
+        float t;
+        Vec2 uv(0.0f);
+        uint8_t face = 0;
+        if (!intersect_prim(blas, prim_index, inst_index, r, world_length, t_min, t_max, &t, &uv, &face)) continue;
+        t_max = t;
+        *hit = {t, inst_index, prim_index, uv, face, kind_of(blas.prims[prim_index].type)};
+        found = true;
+        if constexpr (any_hit) break;
+    }
+    return found;
+}
+
 /// The nearest hit in one BLAS of a ray in its object space, or with `any_hit` the first found; K holds
-/// the kernel_feature bits compiled in.
+/// the kernel_feature bits compiled in. Media leaves go to `deferred` while it has room.
 template <bool any_hit, uint32_t K>
 bool intersect_blas(const Blas& blas, uint32_t inst_index, const Ray& r, float world_length, float t_min, float& t_max,
-                    Hit* hit) {
+                    Hit* hit, DeferredMedia& deferred) {
     constexpr bool motion = (K & kernel_feature::motion) != 0;
     return traverse_wide_bvh<any_hit>(blas.bvh, r, t_min, t_max, [&](WideRef leaf, float& tmax) __attribute__((always_inline)) {
         switch (leaf.kind) {
@@ -137,21 +191,11 @@ bool intersect_blas(const Blas& blas, uint32_t inst_index, const Ray& r, float w
             }
             default: {  // media: only scenes with them have such leaves
                 if constexpr ((K & kernel_feature::media) == 0) return false;
-                const ItemBlock& block = blas.item_blocks[leaf.index];
-                bool found = false;
-                for (uint32_t prim_index : block.item) {
-                    if (prim_index == ~0u) break;
-                    float t;
-                    Vec2 uv(0.0f);
-                    uint8_t face = 0;
-                    if (!intersect_prim(blas, prim_index, inst_index, r, world_length, t_min, tmax, &t, &uv, &face))
-                        continue;
-                    tmax = t;
-                    *hit = {t, inst_index, prim_index, uv, face, kind_of(blas.prims[prim_index].type)};
-                    found = true;
-                    if constexpr (any_hit) break;
+                if (deferred.count < DeferredMedia::capacity) {
+                    deferred.entries[deferred.count++] = {&blas, inst_index, leaf.index, r.origin, r.direction, r.time, r.key};
+                    return false;
                 }
-                return found;
+                return intersect_media_leaf<any_hit>(blas, inst_index, leaf.index, r, world_length, t_min, tmax, hit);
             }
         }
     });
@@ -167,11 +211,21 @@ bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, fl
     // A scene of one group placed once, untransformed (no instances at all), has nothing for a TLAS to
     // choose: its BLAS is the whole scene, and its own root box culls as well as the TLAS's would. (A scene
     // with transformed instances never is one.)
+    DeferredMedia deferred;
+    // Media met on the way, tested once the surfaces have shortened t_max.
+    auto finish = [&](bool found) {
+        if constexpr ((K & kernel_feature::media) != 0)
+            for (int i = 0; i < deferred.count && !(any_hit && found); ++i) {
+                const DeferredMedia::Entry& e = deferred.entries[i];
+                found |= intersect_media_leaf<any_hit>(*e.blas, e.instance, e.block, e.ray(), world_length, t_min, t_max, hit);
+            }
+        return found;
+    };
     if constexpr ((K & kernel_feature::transforms) == 0)
         if (scene.instances.size() == 1)
-            return intersect_blas<any_hit, K>(scene.blases[scene.instances[0].blas], 0, ray, world_length, t_min, t_max,
-                                              hit) ||
-                   any;
+            return finish(intersect_blas<any_hit, K>(scene.blases[scene.instances[0].blas], 0, ray, world_length, t_min,
+                                                     t_max, hit, deferred) ||
+                          any);
     any |= traverse_wide_bvh<any_hit>(scene.tlas, ray, t_min, t_max, [&](WideRef leaf, float& tmax) {
         bool found = false;
         for (uint32_t inst_index : scene.tlas_blocks[leaf.index].item) {
@@ -179,15 +233,18 @@ bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, fl
             const InstancePrim& inst = scene.instances[inst_index];
             if constexpr ((K & kernel_feature::transforms) != 0) {
                 Ray r = to_object(inst, ray);
-                found |= intersect_blas<any_hit, K>(scene.blases[inst.blas], inst_index, r, world_length, t_min, tmax, hit);
+                found |= intersect_blas<any_hit, K>(scene.blases[inst.blas], inst_index, r, world_length, t_min, tmax, hit,
+                                                    deferred);
             } else {
-                found |= intersect_blas<any_hit, K>(scene.blases[inst.blas], inst_index, ray, world_length, t_min, tmax, hit);
+                found |= intersect_blas<any_hit, K>(scene.blases[inst.blas], inst_index, ray, world_length, t_min, tmax, hit,
+                                                    deferred);
             }
             if (any_hit && found) break;
         }
         return found;
     });
-    return any;
+    if (any_hit && any) return true;
+    return finish(any);
 }
 
 }  // namespace
