@@ -21,8 +21,8 @@ inline float medium_u(const Ray& ray, uint32_t identity) { return unit_float(has
 
 bool intersect_medium(float t_enter, float t_exit, float density, float u, float world_length, float t_min,
                       float t_max, float* t) {
-    t_enter = std::fmax(t_enter, t_min);
-    t_exit = std::fmin(t_exit, t_max);
+    t_enter = max_or_second(t_enter, t_min);  // std::fmax and fmin, without their library calls
+    t_exit = min_or_second(t_exit, t_max);
     if (!(t_enter < t_exit)) return false;
     float inside = (t_exit - t_enter) * world_length;
     if (flight_surely_beyond(u, inside, density)) return false;
