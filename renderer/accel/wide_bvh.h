@@ -4,8 +4,8 @@
 // register per plane, Embree's BVH8), else 4 (SSE, BVH4). Collapsed from the binned-SAH binary BVH
 // (accel/bvh.h) by opening the largest child until the node is full. A child is an interior node or a leaf;
 // a leaf is one block of up to simd_width items of one kind, which its owner lays out for one SIMD test
-// (spheres, quads) or tests one by one. Built once; immutable while rendering. The width changes the order nodes are
-// visited in, never which hit is nearest.
+// (spheres, quads, boxes) or tests one by one (media, instances). Built once; immutable while rendering.
+// The width changes the order nodes are visited in, never which hit is nearest.
 
 #include "accel/bvh.h"
 #include "math/simd.h"
@@ -60,7 +60,7 @@ struct WideBvh {
     bool empty() const { return root.kind == wide_empty; }
 };
 
-/// A leaf of items tested one by one (instances, boxes, media): their indices, ~0u in unused slots.
+/// A leaf of items tested one by one (instances, media): their indices, ~0u in unused slots.
 struct ItemBlock {
     uint32_t item[simd_width];
     ItemBlock() { std::fill(item, item + simd_width, ~0u); }
