@@ -22,6 +22,15 @@ CompiledScene with_embree(const Scene& s) {
     return c;
 }
 
+/// Square renders of `size` pixels, `spp` samples, at most `depth` segments.
+RenderSettings small_settings(int size, int spp, int depth) {
+    RenderSettings settings;
+    settings.width = settings.height = size;
+    settings.samples_per_pixel = spp;
+    settings.max_depth = depth;
+    return settings;
+}
+
 }  // namespace
 
 TEST(Embree, FindsTheSameNearestHitsAsTheBuiltInBvh) {
@@ -60,11 +69,7 @@ TEST(Embree, RendersAgreeWithTheBuiltInBvhWithinNoise) {
     for (const char* name : {"cover", "cornell-box", "final"}) {
         Scene s = *make_builtin_scene(name);
         CompiledScene c = with_embree(s);
-        RenderSettings settings;
-        settings.width = 48;
-        settings.height = 48;
-        settings.samples_per_pixel = 32;
-        settings.max_depth = 16;
+        RenderSettings settings = small_settings(48, 32, 16);
         ThreadPool pool(2);
         Camera cam = make_camera(s.camera, settings.width, settings.height, c.render_origin);
         RenderState builtin = make_render_state(settings), embree = make_render_state(settings);
@@ -83,11 +88,7 @@ TEST(Embree, RendersAgreeWithTheBuiltInBvhWithinNoise) {
 TEST(Embree, RendersTheSameImageForAnyThreadCount) {
     Scene s = *make_builtin_scene("cornell-smoke");
     CompiledScene c = with_embree(s);
-    RenderSettings settings;
-    settings.width = 32;
-    settings.height = 32;
-    settings.samples_per_pixel = 4;
-    settings.max_depth = 8;
+    RenderSettings settings = small_settings(32, 4, 8);
     settings.embree = true;
     Camera cam = make_camera(s.camera, settings.width, settings.height, c.render_origin);
     RenderState one = make_render_state(settings), two = make_render_state(settings);

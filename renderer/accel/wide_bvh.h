@@ -64,6 +64,12 @@ struct WideBvh {
 struct ItemBlock {
     uint32_t item[simd_width];
     ItemBlock() { std::fill(item, item + simd_width, ~0u); }
+    /// The block of up to simd_width indices.
+    static ItemBlock of(std::span<const uint32_t> items) {
+        ItemBlock b;
+        std::copy(items.begin(), items.end(), b.item);
+        return b;
+    }
 };
 
 /// Stores a leaf's items (indices into the build's input, all of `kind`) and returns the leaf's index.

@@ -159,35 +159,28 @@ bool intersect_blas(const Blas& blas, uint32_t inst_index, const Ray& r, float w
                     Hit* hit, DeferredMedia& deferred) {
     constexpr bool motion = (K & kernel_feature::motion) != 0;
     return traverse_wide_bvh<any_hit>(blas.bvh, r, t_min, t_max, [&](WideRef leaf, float& tmax) __attribute__((always_inline)) {
+        float t;
+        Vec2 uv(0.0f);
+        int face = 0;
+        // A block's nearest lane, or -1: it becomes the hit, and t_max shrinks to it.
+        auto take = [&](int lane, const uint32_t* prims, SurfaceKind kind) {
+            if (lane < 0) return false;
+            tmax = t;
+            *hit = {t, inst_index, prims[lane], uv, static_cast<uint8_t>(face), kind};
+            return true;
+        };
         switch (leaf.kind) {
             case leaf_spheres: {
                 const SphereBlock& block = blas.sphere_blocks[leaf.index];
-                float t;
-                int lane = intersect_sphere_block<motion>(block, r, t_min, tmax, &t);
-                if (lane < 0) return false;
-                tmax = t;
-                *hit = {t, inst_index, block.prim[lane], Vec2(0.0f), 0, SurfaceKind::closed};
-                return true;
+                return take(intersect_sphere_block<motion>(block, r, t_min, tmax, &t), block.prim, SurfaceKind::closed);
             }
             case leaf_boxes: {
                 const BoxBlock& block = blas.box_blocks[leaf.index];
-                float t;
-                int face;
-                int lane = intersect_box_block(block, r, t_min, tmax, &t, &face);
-                if (lane < 0) return false;
-                tmax = t;
-                *hit = {t, inst_index, block.prim[lane], Vec2(0.0f), static_cast<uint8_t>(face), SurfaceKind::closed};
-                return true;
+                return take(intersect_box_block(block, r, t_min, tmax, &t, &face), block.prim, SurfaceKind::closed);
             }
             case leaf_quads: {
                 const QuadBlock& block = blas.quad_blocks[leaf.index];
-                float t;
-                Vec2 uv;
-                int lane = intersect_quad_block(block, r, t_min, tmax, &t, &uv);
-                if (lane < 0) return false;
-                tmax = t;
-                *hit = {t, inst_index, block.prim[lane], uv, 0, SurfaceKind::planar};
-                return true;
+                return take(intersect_quad_block(block, r, t_min, tmax, &t, &uv), block.prim, SurfaceKind::planar);
             }
             default: {  // media: only scenes with them have such leaves
                 if constexpr ((K & kernel_feature::media) == 0) return false;
@@ -208,9 +201,6 @@ bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, fl
     if (any_hit && any) return true;
     // Only media read the ray's length in world units (their density is per world unit).
     float world_length = (K & kernel_feature::media) ? length(ray.direction) : 1.0f;
-    // A scene of one group placed once, untransformed (no instances at all), has nothing for a TLAS to
-    // choose: its BLAS is the whole scene, and its own root box culls as well as the TLAS's would. (A scene
-    // with transformed instances never is one.)
     DeferredMedia deferred;
     // Media met on the way, tested once the surfaces have shortened t_max.
     auto finish = [&](bool found) {
@@ -221,24 +211,23 @@ bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, fl
             }
         return found;
     };
+    // A scene of one group placed once, untransformed (no instances at all), has nothing for a TLAS to
+    // choose: its BLAS is the whole scene, and its own root box culls as well as the TLAS's would. (A scene
+    // with transformed instances never is one.)
     if constexpr ((K & kernel_feature::transforms) == 0)
         if (scene.instances.size() == 1)
             return finish(intersect_blas<any_hit, K>(scene.blases[scene.instances[0].blas], 0, ray, world_length, t_min,
                                                      t_max, hit, deferred) ||
                           any);
+    Ray object_ray;
     any |= traverse_wide_bvh<any_hit>(scene.tlas, ray, t_min, t_max, [&](WideRef leaf, float& tmax) {
         bool found = false;
         for (uint32_t inst_index : scene.tlas_blocks[leaf.index].item) {
             if (inst_index == ~0u) break;
             const InstancePrim& inst = scene.instances[inst_index];
-            if constexpr ((K & kernel_feature::transforms) != 0) {
-                Ray r = to_object(inst, ray);
-                found |= intersect_blas<any_hit, K>(scene.blases[inst.blas], inst_index, r, world_length, t_min, tmax, hit,
-                                                    deferred);
-            } else {
-                found |= intersect_blas<any_hit, K>(scene.blases[inst.blas], inst_index, ray, world_length, t_min, tmax, hit,
-                                                    deferred);
-            }
+            // Without transformed instances the ray goes in as it is, with no copy through to_object.
+            const Ray& r = (K & kernel_feature::transforms) != 0 ? object_ray = to_object(inst, ray) : ray;
+            found |= intersect_blas<any_hit, K>(scene.blases[inst.blas], inst_index, r, world_length, t_min, tmax, hit, deferred);
             if (any_hit && found) break;
         }
         return found;
@@ -277,8 +266,6 @@ bool intersect_primitive(const Blas& blas, uint32_t prim_index, uint32_t instanc
                          float t_min, float t_max, float* t, Vec2* uv, uint8_t* face) {
     return intersect_prim(blas, prim_index, instance, ray, world_length, t_min, t_max, t, uv, face);
 }
-
-SurfaceKind surface_kind_of(PrimType type) { return kind_of(type); }
 
 bool CompiledScene::occluded(const Ray& ray, float t_max) const {
     Hit hit;
@@ -540,13 +527,11 @@ public:
         std::vector<uint8_t> kinds(instance_bounds.size(), leaf_items);
         // One instance per leaf when any is transformed: carrying a ray into an instance costs far more than
         // the box test that can spare it. Identity instances cost nothing to enter and share leaves.
-        auto tlas_leaf_items = [&] { return m_out.features.transformed_instances ? 1u : static_cast<uint32_t>(simd_width); };
+        uint32_t tlas_leaf_items = m_out.features.transformed_instances ? 1u : static_cast<uint32_t>(simd_width);
         m_out.tlas = build_wide_bvh(instance_bounds, kinds, [&](uint8_t, std::span<const uint32_t> items) {
-            ItemBlock block;
-            std::copy(items.begin(), items.end(), block.item);
-            m_out.tlas_blocks.push_back(block);
+            m_out.tlas_blocks.push_back(ItemBlock::of(items));
             return static_cast<uint32_t>(m_out.tlas_blocks.size() - 1);
-        }, tlas_leaf_items());
+        }, tlas_leaf_items);
         m_out.features.planes = !m_out.planes.empty();
         m_out.refresh_material_features();
         return std::move(m_out);
@@ -858,9 +843,7 @@ private:
                 return static_cast<uint32_t>(blas.box_blocks.size() - 1);
             }
             default: {
-                ItemBlock block;
-                std::copy(items.begin(), items.end(), block.item);
-                blas.item_blocks.push_back(block);
+                blas.item_blocks.push_back(ItemBlock::of(items));
                 return static_cast<uint32_t>(blas.item_blocks.size() - 1);
             }
         }

@@ -216,9 +216,6 @@ Result<CompiledScene> compile_scene(const Scene& scene, const CompileOptions& op
 /// decisions, `world_length` is |direction| in world space); the distance, quad (a, b) and box face on a hit.
 bool intersect_primitive(const Blas& blas, uint32_t prim_index, uint32_t instance, const Ray& ray, float world_length,
                          float t_min, float t_max, float* t, Vec2* uv, uint8_t* face);
-/// The kind of surface a primitive type presents.
-SurfaceKind surface_kind_of(PrimType type);
-
 /// Bounds of the primitive (object space) over shutter times [time0, time1].
 Aabb primitive_bounds(const Blas& blas, const Primitive& prim, float time0, float time1);
 
