@@ -66,6 +66,10 @@ int run_render(const RenderOptions& o) {
     if (o.accel != "bvh" && o.accel != "embree") return usage_error("--accel: expected bvh or embree, got '" + o.accel + "'");
     if (o.accel == "embree" && !embree_available())
         return usage_error("--accel embree: this build has no Embree backend (install libembree-dev and configure with GLINT_EMBREE=ON)");
+    Integrator integrator;
+    if (!parse_integrator(o.integrator, &integrator)) return usage_error("--integrator: expected books or nee, got '" + o.integrator + "'");
+    SamplerKind sampler;
+    if (!parse_sampler(o.sampler, &sampler)) return usage_error("--sampler: expected random or sobol, got '" + o.sampler + "'");
     Result<Scene> scene = load_scene_source(o.scene);
     if (!scene) return usage_error(scene.error());
     const RenderDefaults& d = scene->defaults;
@@ -78,6 +82,8 @@ int run_render(const RenderOptions& o) {
     settings.max_depth = o.depth.value_or(d.max_depth);
     settings.seed = o.seed;
     settings.generic_kernel = o.generic;
+    settings.integrator = integrator;
+    settings.sampler = sampler;
     if (static_cast<int64_t>(settings.width) * settings.height > (int64_t{1} << 28))
         return usage_error("image of " + std::to_string(settings.width) + "x" + std::to_string(settings.height) +
                            " pixels is too large (at most 2^28 pixels)");
@@ -118,9 +124,9 @@ int run_render(const RenderOptions& o) {
         return exit_failure;
     }
     uint64_t samples = static_cast<uint64_t>(settings.width) * settings.height * settings.samples_per_pixel;
-    std::fprintf(stderr, "glint: %s %dx%d, %d spp, depth %d, %d threads, %s: %.3f s, %llu samples, %.0f samples/s",
+    std::fprintf(stderr, "glint: %s %dx%d, %d spp, depth %d, %d threads, %s, %s, %s: %.3f s, %llu samples, %.0f samples/s",
                  o.out.c_str(), settings.width, settings.height, settings.samples_per_pixel, settings.max_depth, threads,
-                 o.accel == "embree" ? "Embree" : "built-in BVH",
+                 o.accel == "embree" ? "Embree" : "built-in BVH", o.integrator.c_str(), o.sampler.c_str(),
                  seconds, static_cast<unsigned long long>(samples), samples / std::max(seconds, 1e-9));
     std::fprintf(stderr, "; dropped (non-finite) %llu, negative %llu, self-hits %llu\n",
                  static_cast<unsigned long long>(state.film.dropped_samples()),

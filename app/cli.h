@@ -20,6 +20,8 @@ struct RenderOptions {
     uint64_t seed = 0;
     bool generic = false;  ///< --generic: the unspecialised kernel
     std::string accel = "bvh";  ///< bvh or embree
+    std::string integrator = "nee";  ///< books or nee
+    std::string sampler = "random";  ///< random or sobol
 };
 
 struct ExportOptions {
@@ -45,6 +47,8 @@ struct BenchOptions {
     std::string json;
     std::optional<long long> build;  ///< --build N: the BVH build benchmark instead
     bool generic = false;  ///< --generic: the unspecialised kernel
+    std::string integrator = "books";  ///< the books' estimator by default: the workloads compare with their code
+    std::string sampler = "random";
 };
 
 int run_scenes();

@@ -49,6 +49,8 @@ int main(int argc, char** argv) {
     render_cmd->add_option("--threads", render.threads, "Render threads (default: all hardware threads)");
     render_cmd->add_option("--accel", render.accel, "Acceleration structure: bvh (built-in, default) or embree");
     render_cmd->add_flag("--generic", render.generic, "Trace with the generic kernel instead of the scene's specialised one (same image)");
+    render_cmd->add_option("--integrator", render.integrator, "Estimator: nee (light sampling with MIS, default) or books (the books' own)");
+    render_cmd->add_option("--sampler", render.sampler, "Random numbers: random (independent, default) or sobol (Owen-scrambled Sobol)");
 
     ExportOptions exp;
     CLI::App* export_cmd = app.add_subcommand("export", "Write a scene as a JSON scene file");

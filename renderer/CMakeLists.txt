@@ -7,7 +7,7 @@ add_library(glint_renderer STATIC
   film/film_compare.cpp
   film/image_io.cpp
   integrator/path_tracer.cpp
-  material/material.cpp
+  light/lights.cpp
   math/glibc_random.cpp
   math/transform.cpp
   render/bench.cpp

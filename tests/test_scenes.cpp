@@ -184,8 +184,11 @@ TEST(BuiltinScenes, KernelMaskNamesTheCodeEachSceneNeeds) {
 
 namespace {
 
-std::vector<float> render_pixels(const CompiledScene& c, const Scene& s, bool generic, int width, int spp) {
+std::vector<float> render_pixels(const CompiledScene& c, const Scene& s, bool generic, int width, int spp,
+                                 Integrator integrator = Integrator::nee, SamplerKind sampler = SamplerKind::random) {
     RenderSettings settings;
+    settings.integrator = integrator;
+    settings.sampler = sampler;
     settings.width = width;
     settings.height = width * 3 / 4;
     settings.samples_per_pixel = spp;
@@ -209,11 +212,16 @@ TEST(Kernels, EverySceneRendersTheSameBitsWithItsSpecialisedAndTheGenericKernel)
     for (const BuiltinScene& b : builtin_scenes()) {
         Scene s = *make_builtin_scene(b.name);
         CompiledScene c = compile_ok(s);
-        std::vector<float> specialised = render_pixels(c, s, false, 32, 2), generic = render_pixels(c, s, true, 32, 2);
-        ASSERT_EQ(specialised.size(), generic.size());
-        size_t differing = 0;
-        for (size_t i = 0; i < generic.size(); ++i) differing += std::memcmp(&specialised[i], &generic[i], sizeof(float)) != 0;
-        EXPECT_EQ(differing, 0u) << b.name << " (kernel mask " << c.features.kernel_mask() << ")";
+        for (Integrator integrator : {Integrator::books, Integrator::nee})
+            for (SamplerKind sampler : {SamplerKind::random, SamplerKind::sobol}) {
+                std::vector<float> specialised = render_pixels(c, s, false, 32, 2, integrator, sampler),
+                                   generic = render_pixels(c, s, true, 32, 2, integrator, sampler);
+                ASSERT_EQ(specialised.size(), generic.size());
+                size_t differing = 0;
+                for (size_t i = 0; i < generic.size(); ++i) differing += std::memcmp(&specialised[i], &generic[i], sizeof(float)) != 0;
+                EXPECT_EQ(differing, 0u) << b.name << " (kernel mask " << c.features.kernel_mask() << "), "
+                                         << integrator_names[int(integrator)] << ", " << sampler_names[int(sampler)];
+            }
     }
 }
 

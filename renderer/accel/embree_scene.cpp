@@ -258,16 +258,26 @@ namespace {
 
 template <uint32_t K>
 struct EmbreeKernel {
-    static Color trace(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng, PathStats* stats) {
+    static Color trace(const CompiledScene& scene, Ray ray, int max_depth, PathSampler& sampler, PathStats* stats) {
         return trace_path_with<K>(
             scene, [&](const Ray& r, Hit* hit) { return embree_intersect(scene, r, infinity, hit); }, ray, max_depth,
-            rng, stats);
+            sampler, stats);
+    }
+    // Shadow rays go through Glint's own BVH (CompiledScene::transmittance), which sums the media's
+    // optical depth analytically.
+    static Color trace_nee(const CompiledScene& scene, Ray ray, int max_depth, PathSampler& sampler, PathStats* stats) {
+        return trace_path_nee_with<K>(
+            scene, [&](const Ray& r, Hit* hit) { return embree_intersect(scene, r, infinity, hit); }, ray, max_depth,
+            sampler, stats);
     }
 };
 constexpr auto embree_kernels = path_kernel_table<EmbreeKernel>();
+constexpr auto embree_nee_kernels = nee_kernel_table<EmbreeKernel>();
 
 }  // namespace
 
-PathKernel select_embree_path_kernel(uint32_t mask) { return embree_kernels[mask & kernel_feature::all]; }
+PathKernel select_embree_path_kernel(uint32_t mask, Integrator integrator) {
+    return (integrator == Integrator::nee ? embree_nee_kernels : embree_kernels)[mask & kernel_feature::all];
+}
 
 }  // namespace glint

@@ -30,8 +30,8 @@ Result<std::shared_ptr<const EmbreeScene>> build_embree_scene(const CompiledScen
 /// The closest hit of the ray in (0, t_max) through Embree (and Glint's planes), as CompiledScene::intersect
 /// reports it. Precondition: scene.embree is set.
 bool embree_intersect(const CompiledScene& scene, const Ray& ray, float t_max, Hit* hit);
-/// The path kernel for the kernel_feature bits `mask`, tracing through scene.embree.
-PathKernel select_embree_path_kernel(uint32_t mask);
+/// The path kernel for the kernel_feature bits `mask` and the estimator, tracing through scene.embree.
+PathKernel select_embree_path_kernel(uint32_t mask, Integrator integrator = Integrator::books);
 #endif
 
 }  // namespace glint

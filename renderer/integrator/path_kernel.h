@@ -4,6 +4,7 @@
 
 #include "geometry/spawn.h"
 #include "integrator/path_tracer.h"
+#include "material/material.h"
 
 #include <algorithm>
 #include <array>
@@ -14,7 +15,7 @@ namespace glint {
 /// The books' path loop compiled for the kernel_feature bits K, tracing rays with `intersect(ray, &hit)`
 /// (the closest hit in (0, infinity)): the built-in BVH's kernels and the Embree backend's share it.
 template <uint32_t K, class Intersect>
-Color trace_path_with(const CompiledScene& scene, Intersect&& intersect, Ray ray, int max_depth, Rng& rng,
+Color trace_path_with(const CompiledScene& scene, Intersect&& intersect, Ray ray, int max_depth, PathSampler& sampler,
                       PathStats* stats) {
     constexpr bool emission = (K & kernel_feature::emission) != 0;
     constexpr bool textures = (K & kernel_feature::textures) != 0;
@@ -26,7 +27,7 @@ Color trace_path_with(const CompiledScene& scene, Intersect&& intersect, Ray ray
     uint64_t self_hits = 0;
     int depth = 0;
     for (; depth < max_depth; ++depth) {
-        ray.key = rng.next_u32();
+        ray.key = sampler.next_key();
         Hit hit;
         if (!intersect(ray, &hit)) {
             radiance += throughput * scene.eval_background(ray.direction);
@@ -50,7 +51,8 @@ Color trace_path_with(const CompiledScene& scene, Intersect&& intersect, Ray ray
             if (material.type == MaterialType::diffuse_light) break;
         }
         Scatter scatter;
-        if (!sample_scatter(material, value, ray.direction, sp, rng, &scatter)) break;
+        sampler.start_dimension(sample_dimension::at(depth, sample_dimension::scatter));
+        if (!sample_scatter(material, value, ray.direction, sp, sampler, &scatter)) break;
         throughput *= scatter.attenuation;
         if (throughput == Color(0.0f)) break;
         SurfaceKind kind = scene.surface_kind(hit);
@@ -70,7 +72,147 @@ Color trace_path_with(const CompiledScene& scene, Intersect&& intersect, Ray ray
     return radiance;
 }
 
-/// A table of `Kernel<K>` for every K below kernel_feature::count, indexed by K.
+/// The power heuristic (beta = 2) weight of a strategy with density `a` against one with density `b`.
+inline float power_heuristic(float a, float b) {
+    float a2 = a * a, b2 = b * b;
+    return a2 + b2 > 0.0f ? a2 / (a2 + b2) : 0.0f;
+}
+
+/// A texture value for a material at a point with texture coordinates `uv`: solid colours only when the
+/// kernel has no patterned textures.
+template <bool textures>
+Color material_value(const CompiledScene& scene, const TextureResources& resources, const Material& material, Vec2 uv,
+                     Vec3 p) {
+    if (!material_uses_texture(material)) return Color(1.0f);
+    const Texture& texture = scene.textures[material.texture];
+    if constexpr (textures)
+        return eval_texture(texture, resources, uv, p);
+    else
+        return texture.color;
+}
+
+/// The path loop with next-event estimation and multiple importance sampling (Integrator::nee), compiled
+/// for the kernel_feature bits K, which include emission (without lights it is the books' loop). Paths
+/// hold the books' depth limit: a light sampled at the vertex after segment d is segment d + 1, counted
+/// while d + 1 <= max_depth, so that both estimators sum the same paths.
+template <uint32_t K, class Intersect>
+Color trace_path_nee_with(const CompiledScene& scene, Intersect&& intersect, Ray ray, int max_depth,
+                          PathSampler& sampler, PathStats* stats) {
+    constexpr bool textures = (K & kernel_feature::textures) != 0;
+    // Nothing to sample (no lights, or emission only from planes): the books' loop, exactly, as the kernels
+    // compiled without emission run it.
+    if (scene.lights.empty()) return trace_path_with<K>(scene, intersect, ray, max_depth, sampler, stats);
+    // Survival by Russian roulette is decided for segments past this many.
+    constexpr int roulette_after = 3;
+    Color radiance(0.0f), throughput(1.0f);
+    TextureResources resources = scene.texture_resources();
+    const LightSet& lights = scene.lights;
+    uint32_t left_instance = no_hit_instance, left_prim = 0;
+    bool rehit_is_error = false;
+    uint64_t self_hits = 0, rays = 0;
+    // The last vertex: whether its scattering was sampled with a density (else the emission found next
+    // takes full weight), that density for the direction taken, and where it was.
+    bool last_has_density = false;
+    float last_pdf = 0.0f;
+    Vec3 last_p(0.0f);
+    for (int depth = 0; depth < max_depth; ++depth) {
+        ray.key = sampler.next_key();
+        ++rays;
+        Hit hit;
+        if (!intersect(ray, &hit)) {
+            radiance += throughput * scene.eval_background(ray.direction);
+            break;
+        }
+        if (rehit_is_error && hit.instance == left_instance && hit.prim == left_prim) ++self_hits;
+        uint32_t material_index = 0;
+        ShadingPoint sp = scene.shading_point_kernel<K>(ray, hit, &material_index);
+        const Material& material = scene.materials[material_index];
+        Color value = material_value<textures>(scene, resources, material, sp.uv, sp.p);
+        if (material.type == MaterialType::diffuse_light) {
+            Color le = eval_emission(material, value, sp.front_face);
+            if (le != Color(0.0f)) {
+                float weight = 1.0f;
+                if (last_has_density) {
+                    uint32_t light = lights.light_of(hit);
+                    // sp.n faces the ray; the density needs only |cos|.
+                    if (light != LightSet::none) weight = power_heuristic(last_pdf, lights.pdf(light, last_p, sp.p, sp.n, ray.time));
+                }
+                radiance += throughput * le * weight;
+            }
+            break;  // lights do not scatter
+        }
+        bool has_density = has_scatter_density(material);
+        if (has_density && depth + 1 < max_depth) {
+            // Next-event estimation: one light, one point on it, one shadow ray.
+            sampler.start_dimension(sample_dimension::at(depth, sample_dimension::light_choice));
+            float u_choice = sampler.get1d();
+            Vec2 u_point = sampler.get2d();
+            LightSample ls;
+            if (lights.sample(sp.p, ray.time, u_choice, u_point, &ls)) {
+                Color f = scatter_value(material, value, sp, ls.wi);
+                const Light& light = lights.light(ls.light);
+                const Material& light_material = scene.materials[light.material];
+                Vec2 light_uv = ls.uv;
+                if constexpr (textures)
+                    if (light.shape == LightShape::sphere && material_uses_texture(light_material) &&
+                        scene.textures[light_material.texture].type == TextureType::image)
+                        light_uv = sphere_uv(safe_normalize(scene.instances[light.instance].object_from_world.vector(ls.n)));
+                Color le = f != Color(0.0f) ? eval_emission(light_material,
+                                                            material_value<textures>(scene, resources, light_material, light_uv, ls.p),
+                                                            ls.front_face)
+                                            : Color(0.0f);
+                if (le != Color(0.0f)) {
+                    Ray shadow;
+                    shadow.origin = offset_ray_origin(sp.p, sp.p_error, sp.n, ls.wi);
+                    Vec3 to_light = ls.p - shadow.origin;
+                    float distance = length(to_light);
+                    shadow.direction = to_light / distance;
+                    shadow.time = ray.time;
+                    shadow.key = sampler.next_key();
+                    ++rays;
+                    // Short of the light by a relative 1e-4, so that the light itself never blocks.
+                    float transmittance = scene.transmittance_kernel<K>(shadow, distance * (1.0f - 1e-4f));
+                    if (transmittance > 0.0f) {
+                        float weight = power_heuristic(ls.pdf, scatter_pdf(material, sp, ls.wi));
+                        radiance += throughput * f * le * (transmittance * weight / ls.pdf);
+                    }
+                }
+            }
+        }
+        Scatter scatter;
+        sampler.start_dimension(sample_dimension::at(depth, sample_dimension::scatter));
+        if (!sample_scatter(material, value, ray.direction, sp, sampler, &scatter)) break;
+        last_has_density = has_density;
+        if (has_density) {
+            last_pdf = scatter_pdf(material, sp, scatter.direction);
+            last_p = sp.p;
+        }
+        throughput *= scatter.attenuation;
+        if (throughput == Color(0.0f)) break;
+        if (depth + 1 >= roulette_after) {
+            float survive = std::min(1.0f, max_component(throughput));
+            if (survive < 1.0f) {
+                sampler.start_dimension(sample_dimension::at(depth, sample_dimension::roulette));
+                if (sampler.get1d() >= survive) break;
+                throughput /= survive;
+            }
+        }
+        SurfaceKind kind = scene.surface_kind(hit);
+        left_instance = kind == SurfaceKind::medium ? no_hit_instance : hit.instance;
+        left_prim = hit.prim;
+        bool outward = (dot(scatter.direction, sp.n) > 0.0f) == sp.front_face;
+        rehit_is_error = kind == SurfaceKind::planar || (kind == SurfaceKind::closed && outward);
+        ray.origin = offset_ray_origin(sp.p, sp.p_error, sp.n, scatter.direction);
+        ray.direction = scatter.direction;
+    }
+    if (stats) {
+        stats->rays += rays;
+        stats->self_hits += self_hits;
+    }
+    return radiance;
+}
+
+/// A table of `Kernel<K>::trace` (the books' loop) for every K below kernel_feature::count, indexed by K.
 template <template <uint32_t> class Kernel, uint32_t... K>
 constexpr std::array<PathKernel, sizeof...(K)> make_path_kernel_table(std::integer_sequence<uint32_t, K...>) {
     return {&Kernel<K>::trace...};
@@ -78,6 +220,16 @@ constexpr std::array<PathKernel, sizeof...(K)> make_path_kernel_table(std::integ
 template <template <uint32_t> class Kernel>
 constexpr std::array<PathKernel, kernel_feature::count> path_kernel_table() {
     return make_path_kernel_table<Kernel>(std::make_integer_sequence<uint32_t, kernel_feature::count>{});
+}
+/// The same for next-event estimation, `Kernel<K>::trace_nee`: compiled only for the K with emission,
+/// the books' loop standing for the others (a scene without lights has nothing to sample).
+template <template <uint32_t> class Kernel, uint32_t... K>
+constexpr std::array<PathKernel, sizeof...(K)> make_nee_kernel_table(std::integer_sequence<uint32_t, K...>) {
+    return {((K & kernel_feature::emission) != 0 ? &Kernel<K | kernel_feature::emission>::trace_nee : &Kernel<K>::trace)...};
+}
+template <template <uint32_t> class Kernel>
+constexpr std::array<PathKernel, kernel_feature::count> nee_kernel_table() {
+    return make_nee_kernel_table<Kernel>(std::make_integer_sequence<uint32_t, kernel_feature::count>{});
 }
 
 }  // namespace glint

@@ -11,20 +11,29 @@ namespace {
 
 template <uint32_t K>
 struct BvhKernel {
-    static Color trace(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng, PathStats* stats) {
+    static Color trace(const CompiledScene& scene, Ray ray, int max_depth, PathSampler& sampler, PathStats* stats) {
         return trace_path_with<K>(
             scene, [&](const Ray& r, Hit* hit) { return scene.intersect_kernel<K>(r, 0.0f, infinity, hit); }, ray,
-            max_depth, rng, stats);
+            max_depth, sampler, stats);
+    }
+    static Color trace_nee(const CompiledScene& scene, Ray ray, int max_depth, PathSampler& sampler, PathStats* stats) {
+        return trace_path_nee_with<K>(
+            scene, [&](const Ray& r, Hit* hit) { return scene.intersect_kernel<K>(r, 0.0f, infinity, hit); }, ray,
+            max_depth, sampler, stats);
     }
 };
 constexpr auto path_kernels = path_kernel_table<BvhKernel>();
+constexpr auto nee_kernels = nee_kernel_table<BvhKernel>();
 
 }  // namespace
 
-PathKernel select_path_kernel(uint32_t mask) { return path_kernels[mask & kernel_feature::all]; }
+PathKernel select_path_kernel(uint32_t mask, Integrator integrator) {
+    return (integrator == Integrator::nee ? nee_kernels : path_kernels)[mask & kernel_feature::all];
+}
 
-Color trace_path(const CompiledScene& scene, Ray ray, int max_depth, Rng& rng, PathStats* stats) {
-    return select_path_kernel(scene.features.kernel_mask())(scene, ray, max_depth, rng, stats);
+Color trace_path(const CompiledScene& scene, Ray ray, int max_depth, PathSampler& sampler, PathStats* stats,
+                 Integrator integrator) {
+    return select_path_kernel(scene.features.kernel_mask(), integrator)(scene, ray, max_depth, sampler, stats);
 }
 
 }  // namespace glint

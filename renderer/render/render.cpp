@@ -13,19 +13,20 @@ constexpr int tile_size = 16;
 /// One radiance sample of pixel (x, y): every random decision comes from (seed, pixel, sample index).
 Color sample_pixel(PathKernel kernel, const CompiledScene& scene, const Camera& camera, const RenderSettings& settings,
                    int x, int y, uint64_t pixel, uint64_t sample, PathStats* stats) {
-    Rng rng = make_sample_rng(settings.seed, pixel, sample);
-    Vec2 film_pos(static_cast<float>(x) + rng.next_float(), static_cast<float>(y) + rng.next_float());
-    Vec2 lens(rng.next_float(), rng.next_float());
-    float time = rng.next_float();
-    return kernel(scene, generate_ray(camera, film_pos, lens, time), settings.max_depth, rng, stats);
+    PathSampler sampler(settings.sampler, settings.seed, pixel, sample);
+    sampler.start_dimension(sample_dimension::film);
+    Vec2 film_pos = Vec2(static_cast<float>(x), static_cast<float>(y)) + sampler.get2d();
+    Vec2 lens = sampler.get2d();
+    float time = sampler.get1d();
+    return kernel(scene, generate_ray(camera, film_pos, lens, time), settings.max_depth, sampler, stats);
 }
 
 PathKernel kernel_for(const CompiledScene& scene, const RenderSettings& settings) {
     uint32_t mask = settings.generic_kernel ? kernel_feature::all : scene.features.kernel_mask();
 #ifdef GLINT_HAVE_EMBREE
-    if (settings.embree && scene.embree) return select_embree_path_kernel(mask);
+    if (settings.embree && scene.embree) return select_embree_path_kernel(mask, settings.integrator);
 #endif
-    return select_path_kernel(mask);
+    return select_path_kernel(mask, settings.integrator);
 }
 
 }  // namespace

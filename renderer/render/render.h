@@ -5,6 +5,7 @@
 
 #include "camera/camera.h"
 #include "film/film.h"
+#include "integrator/path_tracer.h"
 #include "render/thread_pool.h"
 #include "scene/compiled_scene.h"
 
@@ -25,6 +26,9 @@ struct RenderSettings {
     /// Trace through the scene's Embree form (CompiledScene::embree, which must then be set) instead of the
     /// built-in BVH. Only in builds with the Embree backend (embree_available()).
     bool embree = false;
+    /// The estimator (integrator/path_tracer.h) and where its random numbers come from.
+    Integrator integrator = Integrator::nee;
+    SamplerKind sampler = SamplerKind::random;
 };
 
 /// Accumulated samples of one image: `samples` per pixel so far, all pixels alike after a completed pass.

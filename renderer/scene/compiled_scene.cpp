@@ -236,6 +236,70 @@ bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, fl
     return finish(any);
 }
 
+/// Whether a surface lies along the ray in (0, t_max) in one BLAS (the ray in its object space), adding to
+/// `optical_depth` the density times the world length of the ray's part inside each medium before t_max.
+template <uint32_t K>
+bool shadow_blas(const Blas& blas, const Ray& r, float world_length, float t_max, float& optical_depth) {
+    constexpr bool motion = (K & kernel_feature::motion) != 0;
+    float tm = t_max;
+    return traverse_wide_bvh<true>(blas.bvh, r, 0.0f, tm, [&](WideRef leaf, float& tmax) __attribute__((always_inline)) {
+        float t;
+        Vec2 uv(0.0f);
+        int face = 0;
+        switch (leaf.kind) {
+            case leaf_spheres: return intersect_sphere_block<motion>(blas.sphere_blocks[leaf.index], r, 0.0f, tmax, &t) >= 0;
+            case leaf_boxes: return intersect_box_block(blas.box_blocks[leaf.index], r, 0.0f, tmax, &t, &face) >= 0;
+            case leaf_quads: return intersect_quad_block(blas.quad_blocks[leaf.index], r, 0.0f, tmax, &t, &uv) >= 0;
+            default:
+                if constexpr ((K & kernel_feature::media) != 0)
+                    for (uint32_t prim_index : blas.item_blocks[leaf.index].item) {
+                        if (prim_index == ~0u) break;
+                        const Primitive& prim = blas.prims[prim_index];
+                        float t0, t1;
+                        bool crosses;
+                        if (prim.type == PrimType::medium_sphere) {
+                            crosses = sphere_line_interval(blas.spheres[prim.index], r, &t0, &t1);
+                        } else {
+                            int f0, f1;
+                            crosses = box_line_interval(blas.boxes[prim.index], r, &t0, &t1, &f0, &f1);
+                        }
+                        if (!crosses) continue;
+                        t0 = max_or_second(t0, 0.0f);
+                        t1 = min_or_second(t1, tmax);
+                        if (t0 < t1) optical_depth += prim.density * ((t1 - t0) * world_length);
+                    }
+                return false;  // media attenuate; only surfaces block
+        }
+    });
+}
+
+template <uint32_t K>
+float scene_transmittance(const CompiledScene& scene, const Ray& ray, float t_max) {
+    Hit plane;
+    float plane_t = t_max;
+    if (intersect_planes(scene.planes, ray, 0.0f, plane_t, &plane)) return 0.0f;
+    float world_length = (K & kernel_feature::media) ? length(ray.direction) : 1.0f;
+    float optical_depth = 0.0f;
+    bool blocked;
+    if ((K & kernel_feature::transforms) == 0 && scene.instances.size() == 1) {
+        blocked = shadow_blas<K>(scene.blases[scene.instances[0].blas], ray, world_length, t_max, optical_depth);
+    } else {
+        float tm = t_max;
+        blocked = traverse_wide_bvh<true>(scene.tlas, ray, 0.0f, tm, [&](WideRef leaf, float&) {
+            for (uint32_t inst_index : scene.tlas_blocks[leaf.index].item) {
+                if (inst_index == ~0u) break;
+                const InstancePrim& inst = scene.instances[inst_index];
+                Ray object_ray;
+                const Ray& r = (K & kernel_feature::transforms) != 0 ? object_ray = to_object(inst, ray) : ray;
+                if (shadow_blas<K>(scene.blases[inst.blas], r, world_length, t_max, optical_depth)) return true;
+            }
+            return false;
+        });
+    }
+    if (blocked) return 0.0f;
+    return (K & kernel_feature::media) != 0 ? std::exp(-optical_depth) : 1.0f;
+}
+
 }  // namespace
 
 bool CompiledScene::intersect(const Ray& ray, float t_min, float t_max, Hit* hit) const {
@@ -247,9 +311,19 @@ bool CompiledScene::intersect_kernel(const Ray& ray, float t_min, float t_max, H
     return intersect_scene<false, K>(*this, ray, t_min, t_max, hit);
 }
 
+template <uint32_t K>
+float CompiledScene::transmittance_kernel(const Ray& ray, float t_max) const {
+    return scene_transmittance<K>(*this, ray, t_max);
+}
+
+float CompiledScene::transmittance(const Ray& ray, float t_max) const {
+    return scene_transmittance<kernel_feature::all>(*this, ray, t_max);
+}
+
 // One kernel per subset of kernel_feature bits (kernel_feature::count of them), for select_path_kernel().
 #define GLINT_INTERSECT_KERNEL(K)                                                              \
     template bool CompiledScene::intersect_kernel<K>(const Ray&, float, float, Hit*) const;    \
+    template float CompiledScene::transmittance_kernel<K>(const Ray&, float) const;           \
     template ShadingPoint CompiledScene::shading_point_kernel<K>(const Ray&, const Hit&, uint32_t*) const;
 GLINT_INTERSECT_KERNEL(0) GLINT_INTERSECT_KERNEL(1) GLINT_INTERSECT_KERNEL(2) GLINT_INTERSECT_KERNEL(3) GLINT_INTERSECT_KERNEL(4) GLINT_INTERSECT_KERNEL(5) GLINT_INTERSECT_KERNEL(6) GLINT_INTERSECT_KERNEL(7)
 GLINT_INTERSECT_KERNEL(8) GLINT_INTERSECT_KERNEL(9) GLINT_INTERSECT_KERNEL(10) GLINT_INTERSECT_KERNEL(11) GLINT_INTERSECT_KERNEL(12) GLINT_INTERSECT_KERNEL(13) GLINT_INTERSECT_KERNEL(14) GLINT_INTERSECT_KERNEL(15)
@@ -280,6 +354,7 @@ void CompiledScene::refresh_material_features() {
         if (material_uses_texture(m) && m.texture < textures.size())
             features.patterned_materials |= textures[m.texture].type != TextureType::solid;
     }
+    lights = LightSet::build(*this);
 }
 
 bool CompiledScene::intersect_brute_force(const Ray& ray, float t_min, float t_max, Hit* hit) const {

@@ -9,6 +9,7 @@
 #include "geometry/plane.h"
 #include "geometry/quad_block.h"
 #include "geometry/sphere_block.h"
+#include "light/lights.h"
 #include "material/material.h"
 #include "math/transform.h"
 #include "scene/scene.h"
@@ -150,6 +151,8 @@ public:
     std::vector<Image> images;
     std::vector<PerlinTable> perlin_tables;
     std::vector<Material> materials;
+    /// The emitters that next-event estimation samples, rebuilt by refresh_material_features().
+    LightSet lights;
     Background background;
     SceneFeatures features;
     /// The shutter interval every primitive's bounds cover: [min(0, open), max(1, close)].
@@ -170,6 +173,13 @@ public:
     /// hit, media included (their decisions hash the ray's key), but stopping at the first one found.
     /// For shadow rays.
     bool occluded(const Ray& ray, float t_max) const;
+    /// The fraction of light that travels along the ray over (0, t_max): 0 when a surface lies there, else
+    /// exp(-sum of density times length) over the media it crosses (their analytic transmittance). For
+    /// shadow rays of next-event estimation.
+    float transmittance(const Ray& ray, float t_max) const;
+    /// transmittance() compiled for the kernel_feature bits K (instantiated for every K).
+    template <uint32_t K>
+    float transmittance_kernel(const Ray& ray, float t_max) const;
     /// The nearest hit in (t_min, t_max) among the unbounded planes, which shortens t_max; for backends
     /// that hold only the bounded primitives.
     bool intersect_planes(const Ray& ray, float t_min, float& t_max, Hit* hit) const;
@@ -191,8 +201,8 @@ public:
     TextureResources texture_resources() const { return {images, perlin_tables}; }
     /// The description object a hit belongs to.
     ObjectRef object_of(const Hit& hit) const;
-    /// Recomputes the features that depend on the material and texture tables (emission, patterned
-    /// materials), after an edit replaced them in place.
+    /// Recomputes what depends on the material and texture tables (the emission and patterned-material
+    /// features, the light set), after an edit replaced them in place.
     void refresh_material_features();
     /// Sets the density of every primitive made from (group, object) in place, without rebuilding anything.
     /// Only meaningful for media (density > 0 stays > 0: a surface cannot become a medium this way).
