@@ -8,6 +8,7 @@ set(glint_test_sources
   test_cli.cpp
   test_film.cpp
   test_geometry.cpp
+  test_lights.cpp
   test_materials.cpp
   test_math.cpp
   test_render.cpp
