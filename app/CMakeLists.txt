@@ -18,6 +18,8 @@ add_executable(glint
 target_compile_features(glint PRIVATE cxx_std_20)
 target_link_libraries(glint PRIVATE glint::renderer glint::cli11 glint::warnings glint::sanitize)
 set_target_properties(glint PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+# `glint bench error --plot` runs scripts/plot_error.py from the source tree.
+target_compile_definitions(glint PRIVATE GLINT_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
 
 if(GLINT_HAVE_VIEWER_DEPS)
   target_sources(glint PRIVATE viewer/viewer.cpp)

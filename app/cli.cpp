@@ -3,6 +3,7 @@
 #include "accel/embree_scene.h"
 #include "film/image_io.h"
 #include "render/bench.h"
+#include "render/error_bench.h"
 #include "render/render.h"
 #include "render/stress.h"
 #include "scene/builtin_scenes.h"
@@ -11,7 +12,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
 #include <unistd.h>
 
 namespace glint::app {
@@ -230,6 +237,10 @@ int run_bench(const BenchOptions& o) {
         return usage_error("--accel: expected bvh, embree or both, got '" + o.accel + "'");
     if (o.accel != "bvh" && !embree_available())
         return usage_error("--accel " + o.accel + ": this build has no Embree backend (install libembree-dev and configure with GLINT_EMBREE=ON)");
+    Integrator integrator;
+    if (!parse_integrator(o.integrator, &integrator)) return usage_error("--integrator: expected books or nee, got '" + o.integrator + "'");
+    SamplerKind sampler;
+    if (!parse_sampler(o.sampler, &sampler)) return usage_error("--sampler: expected random or sobol, got '" + o.sampler + "'");
     if (!o.json.empty())
         if (Status s = check_writable(o.json); !s) return usage_error(s.error());
     std::string rows = "[\n";
@@ -261,6 +272,7 @@ int run_bench(const BenchOptions& o) {
         }
         for (int t : threads)
             if (t <= 0 || t > 1024) return usage_error("--threads: expected counts in 1..1024, got " + std::to_string(t));
+        std::printf("estimator %s, sampler %s\n", o.integrator.c_str(), o.sampler.c_str());
         std::printf("%-12s %9s %4s %5s %7s %5s %-11s %8s %8s %8s %10s %11s %12s\n", "scene", "size", "spp", "depth",
                     "threads", "accel", "kernel", "build s", "wall s", "cpu s", "samples", "rays", "Mrays/cpu-s");
         bool first = true;
@@ -271,7 +283,7 @@ int run_bench(const BenchOptions& o) {
             for (int t : threads) {
                 double builtin_cpu = 0;
                 for (bool embree : backends) {
-                    Result<BenchResult> r = glint::run_bench(w, t, o.generic, embree);
+                    Result<BenchResult> r = glint::run_bench(w, t, o.generic, embree, integrator, sampler);
                     if (!r) {
                         std::fprintf(stderr, "glint: error: %s: %s\n", w.scene, r.error().c_str());
                         return exit_failure;
@@ -285,11 +297,11 @@ int run_bench(const BenchOptions& o) {
                     std::fflush(stdout);
                     std::snprintf(line, sizeof line,
                                   "%s  {\"scene\": \"%s\", \"width\": %d, \"height\": %d, \"spp\": %d, \"depth\": %d, "
-                                  "\"threads\": %d, \"accel\": \"%s\", \"integrator\": \"%s\", \"kernel\": \"%s\", \"build_s\": %.6g, "
+                                  "\"threads\": %d, \"accel\": \"%s\", \"integrator\": \"%s\", \"sampler\": \"%s\", \"kernel\": \"%s\", \"build_s\": %.6g, "
                                   "\"wall_s\": %.6g, \"cpu_s\": %.6g, \"samples\": %llu, \"rays\": %llu, "
                                   "\"mrays_per_cpu_s\": %.6g}",
                                   first ? "" : ",\n", w.scene, w.width, w.height, w.samples_per_pixel, w.max_depth, t,
-                                  r->accel.c_str(), r->integrator.c_str(), r->kernel.c_str(), r->build_seconds, r->wall_seconds, r->cpu_seconds,
+                                  r->accel.c_str(), r->integrator.c_str(), r->sampler.c_str(), r->kernel.c_str(), r->build_seconds, r->wall_seconds, r->cpu_seconds,
                                   static_cast<unsigned long long>(r->samples), static_cast<unsigned long long>(r->rays),
                                   r->mrays_per_cpu_second());
                     rows += line;
@@ -309,6 +321,195 @@ int run_bench(const BenchOptions& o) {
             std::fprintf(stderr, "glint: error: %s\n", s.error().c_str());
             return exit_failure;
         }
+    return exit_ok;
+}
+
+namespace {
+
+/// FNV-1a of a file's bytes, for names that change when a scene file does.
+uint64_t file_hash(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    uint64_t h = 0xcbf29ce484222325ull;
+    char c;
+    while (in.get(c)) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ull;
+    return h;
+}
+
+std::string default_cache_dir() {
+    if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::string(x) + "/glint";
+    if (const char* home = std::getenv("HOME"); home && *home) return std::string(home) + "/.cache/glint";
+    return "/tmp/glint-cache";
+}
+
+std::string seconds_text(double s) {
+    if (!std::isfinite(s)) return "not reached";
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g s", s);
+    return b;
+}
+
+}  // namespace
+
+int run_bench_error(const ErrorBenchCliOptions& o) {
+    std::vector<ErrorConfig> configs;
+    for (const std::string& i : o.integrators) {
+        Integrator integrator;
+        if (!parse_integrator(i, &integrator)) return usage_error("--integrator: expected books or nee, got '" + i + "'");
+        for (const std::string& sm : o.samplers) {
+            SamplerKind sampler;
+            if (!parse_sampler(sm, &sampler)) return usage_error("--sampler: expected random or sobol, got '" + sm + "'");
+            configs.push_back({integrator, sampler});
+        }
+    }
+    if (configs.empty()) return usage_error("--integrator and --sampler: nothing to measure");
+    if (o.max_spp && o.seconds) return usage_error("--max-spp and --seconds: give one or the other");
+    if (o.max_spp && (*o.max_spp < 1 || *o.max_spp > (1 << 20))) return usage_error("--max-spp: expected 1..1048576, got " + std::to_string(*o.max_spp));
+    if (o.seconds && !(*o.seconds > 0 && *o.seconds < 1e6)) return usage_error("--seconds: expected a positive number of seconds");
+    if (o.seeds < 1 || o.seeds > 1000) return usage_error("--seeds: expected 1..1000, got " + std::to_string(o.seeds));
+    if (o.width < 1 || o.width > 8192) return usage_error("--width: expected 1..8192, got " + std::to_string(o.width));
+    if (o.depth && *o.depth <= 0) return usage_error("--depth must be a positive integer, got " + std::to_string(*o.depth));
+    if (o.threads && *o.threads <= 0) return usage_error("--threads must be a positive integer, got " + std::to_string(*o.threads));
+    if (o.reference_spp && (*o.reference_spp < 1 || *o.reference_spp > (1 << 24)))
+        return usage_error("--reference-spp: expected 1..16777216, got " + std::to_string(*o.reference_spp));
+    if (!o.plot.empty() && !ends_with(o.plot, ".png")) return usage_error("--plot " + o.plot + ": the plot is written as .png");
+    for (const std::string* out : {&o.csv, &o.plot})
+        if (!out->empty())
+            if (Status st = check_writable(*out); !st) return usage_error(st.error());
+
+    Result<Scene> scene = load_scene_source(o.scene);
+    if (!scene) return usage_error(scene.error());
+    Result<CompiledScene> compiled = compile_scene(*scene);
+    if (!compiled) return usage_error((ends_with(o.scene, ".json") ? "" : "scene '" + o.scene + "': ") + compiled.error());
+    RenderSettings base;
+    base.width = o.width;
+    base.height = std::max(1, static_cast<int>(o.width * static_cast<double>(scene->defaults.height) / scene->defaults.width));
+    base.max_depth = o.depth.value_or(scene->defaults.max_depth);
+    Camera camera = make_camera(scene->camera, base.width, base.height, compiled->render_origin);
+    ThreadPool pool(o.threads.value_or(ThreadPool::hardware_threads()));
+    int max_spp = 1;
+    while (max_spp * 2 <= o.max_spp.value_or(256)) max_spp *= 2;
+
+    // The reference: given, or rendered once by nee with Sobol samples under seeds none of the levels use.
+    std::vector<float> reference;
+    if (!o.reference.empty()) {
+        Result<FloatImage> ref = load_pfm(o.reference);
+        if (!ref) return usage_error(ref.error());
+        if (ref->width != base.width || ref->height != base.height)
+            return usage_error(o.reference + ": the reference is " + std::to_string(ref->width) + "x" + std::to_string(ref->height) +
+                               ", the renders " + std::to_string(base.width) + "x" + std::to_string(base.height));
+        reference = ref->rgb;
+    } else {
+        int ref_spp = o.reference_spp.value_or(std::max(4096, 16 * max_spp));
+        constexpr uint64_t reference_seed = 1000003;
+        std::string tag = ends_with(o.scene, ".json")
+                              ? std::filesystem::path(o.scene).stem().string() + "-" + [&] {
+                                    char b[20];
+                                    std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(file_hash(o.scene)));
+                                    return std::string(b);
+                                }()
+                              : o.scene;
+        std::string dir = o.cache_dir.empty() ? default_cache_dir() : o.cache_dir;
+        std::string path = dir + "/reference-" + tag + "-" + std::to_string(base.width) + "x" + std::to_string(base.height) + "-depth" +
+                           std::to_string(base.max_depth) + "-" + std::to_string(ref_spp) + "spp-nee-sobol-seed" +
+                           std::to_string(reference_seed) + ".pfm";
+        if (Result<FloatImage> cached = load_pfm(path); cached && cached->width == base.width && cached->height == base.height) {
+            std::printf("reference: %s (cached)\n", path.c_str());
+            reference = cached->rgb;
+        } else {
+            std::error_code ec;
+            std::filesystem::create_directories(dir, ec);
+            if (ec) return usage_error("--cache-dir " + dir + ": " + ec.message());
+            std::printf("reference: rendering %dx%d at %d spp (nee, sobol, seed %llu) into %s\n", base.width, base.height, ref_spp,
+                        static_cast<unsigned long long>(reference_seed), path.c_str());
+            std::fflush(stdout);
+            RenderSettings rs = base;
+            rs.samples_per_pixel = ref_spp;
+            rs.seed = reference_seed;
+            rs.integrator = Integrator::nee;
+            rs.sampler = SamplerKind::sobol;
+            RenderState state = make_render_state(rs);
+            ProgressBar bar;
+            PassControl control;
+            control.progress = [&](double f) { bar.update(f); };
+            render_pass(pool, *compiled, camera, rs, state, ref_spp, control);
+            bar.finish();
+            reference = state.film.linear_rgb();
+            if (Status st = save_pfm(path, base.width, base.height, reference); !st) {
+                std::fprintf(stderr, "glint: error: %s\n", st.error().c_str());
+                return exit_failure;
+            }
+        }
+    }
+
+    ErrorBenchOptions options;
+    options.configs = configs;
+    options.max_spp = max_spp;
+    options.max_seconds = o.seconds.value_or(0.0);
+    options.seeds = o.seeds;
+    std::printf("%s %dx%d, depth %d, %d threads, %d seeds a level; seconds are CPU seconds (all threads)\n", o.scene.c_str(),
+                base.width, base.height, base.max_depth, pool.thread_count(), o.seeds);
+    std::printf("%-10s %-8s %7s %10s %12s %12s %12s\n", "integrator", "sampler", "spp", "seconds", "mse", "rmse", "relmse");
+    std::vector<ErrorRow> rows = run_error_bench(pool, *compiled, camera, base, reference, options, [](const ErrorRow& r) {
+        std::printf("%-10s %-8s %7d %10.4f %12.5g %12.5g %12.5g\n", integrator_names[int(r.config.integrator)],
+                    sampler_names[int(r.config.sampler)], r.spp, r.seconds, r.mse, r.rmse, r.relmse);
+        std::fflush(stdout);
+    });
+
+    // Per configuration: slopes, and the time and samples to reach relMSE 0.01.
+    std::printf("\n%-10s %-8s %14s %14s %20s %18s\n", "integrator", "sampler", "slope mse/spp", "slope mse/s", "time to relmse 0.01",
+                "spp to relmse 0.01");
+    double books_time = std::numeric_limits<double>::quiet_NaN();
+    std::vector<std::pair<std::string, double>> times;
+    for (const ErrorConfig& c : configs) {
+        std::vector<double> spp, sec, mse, rel;
+        for (const ErrorRow& r : rows)
+            if (r.config.integrator == c.integrator && r.config.sampler == c.sampler)
+                spp.push_back(r.spp), sec.push_back(r.seconds), mse.push_back(r.mse), rel.push_back(r.relmse);
+        double t = log_log_crossing(sec, rel, 0.01), n = log_log_crossing(spp, rel, 0.01);
+        std::string name = std::string(integrator_names[int(c.integrator)]) + " " + sampler_names[int(c.sampler)];
+        std::printf("%-10s %-8s %14.3f %14.3f %20s %18s\n", integrator_names[int(c.integrator)], sampler_names[int(c.sampler)],
+                    log_log_slope(spp, mse), log_log_slope(sec, mse), seconds_text(t).c_str(),
+                    std::isfinite(n) ? std::to_string(static_cast<long long>(std::lround(n))).c_str() : "not reached");
+        if (c.integrator == Integrator::books && c.sampler == SamplerKind::random) books_time = t;
+        times.push_back({name, t});
+    }
+    if (std::isfinite(books_time))
+        for (const auto& [name, t] : times)
+            if (std::isfinite(t) && name != "books random") std::printf("%s reaches relmse 0.01 in %.3gx less CPU time than books random\n", name.c_str(), books_time / t);
+
+    std::string csv = o.csv.empty() && !o.plot.empty() ? o.plot.substr(0, o.plot.size() - 4) + ".csv" : o.csv;
+    if (!csv.empty()) {
+        std::string text = "integrator,sampler,spp,seconds,wall_seconds,mse,rmse,relmse,seeds\n";
+        char line[256];
+        for (const ErrorRow& r : rows) {
+            std::snprintf(line, sizeof line, "%s,%s,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%d\n", integrator_names[int(r.config.integrator)],
+                          sampler_names[int(r.config.sampler)], r.spp, r.seconds, r.wall_seconds, r.mse, r.rmse, r.relmse, r.seeds);
+            text += line;
+        }
+        if (Status st = write_file_atomic(csv, std::vector<uint8_t>(text.begin(), text.end())); !st) {
+            std::fprintf(stderr, "glint: error: %s\n", st.error().c_str());
+            return exit_failure;
+        }
+        std::printf("rows: %s\n", csv.c_str());
+    }
+    if (!o.plot.empty()) {
+        std::string title = o.scene + " " + std::to_string(base.width) + "x" + std::to_string(base.height) + ", depth " +
+                            std::to_string(base.max_depth) + ", " + std::to_string(pool.thread_count()) + " threads";
+        std::string script = std::string(GLINT_SCRIPTS_DIR) + "/plot_error.py";
+        pid_t pid = fork();
+        if (pid == 0) {
+            // Debian's interpreter, which python3-matplotlib installs into, before any other python3 on PATH.
+            const char* python = ::access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
+            execlp(python, python, script.c_str(), csv.c_str(), o.plot.c_str(), "--title", title.c_str(), static_cast<char*>(nullptr));
+            _exit(127);
+        }
+        int status = 0;
+        if (pid < 0 || waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+            std::fprintf(stderr, "glint: error: the plot script %s failed (is python3-matplotlib installed? bash scripts/setup)\n", script.c_str());
+            return exit_failure;
+        }
+        std::printf("plot: %s\n", o.plot.c_str());
+    }
     return exit_ok;
 }
 

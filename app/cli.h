@@ -51,11 +51,26 @@ struct BenchOptions {
     std::string sampler = "random";
 };
 
+struct ErrorBenchCliOptions {
+    std::string scene;
+    std::string reference;  ///< a PFM; empty: rendered once and cached
+    std::optional<int> max_spp;
+    std::optional<double> seconds;
+    int seeds = 4;
+    std::vector<std::string> integrators{"books", "nee"};
+    std::vector<std::string> samplers{"random", "sobol"};
+    int width = 200;
+    std::optional<int> depth, threads, reference_spp;
+    std::string csv, plot;
+    std::string cache_dir;  ///< empty: $XDG_CACHE_HOME/glint, else ~/.cache/glint
+};
+
 int run_scenes();
 int run_render(const RenderOptions& options);
 int run_export(const ExportOptions& options);
 /// Exit status 1 when any variant differs from the unit scene beyond its noise.
 int run_stress(const StressOptions& options);
 int run_bench(const BenchOptions& options);
+int run_bench_error(const ErrorBenchCliOptions& options);
 
 }  // namespace glint::app

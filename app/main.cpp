@@ -83,7 +83,28 @@ int main(int argc, char** argv) {
     bench_cmd->add_option("--accel", bench.accel, "Acceleration structure: bvh (built-in, default), embree, or both (with the ratio)");
     bench_cmd->add_option("--json", bench.json, "Also write the rows to this JSON file");
     bench_cmd->add_flag("--generic", bench.generic, "Force the generic kernel, which runs every feature's code");
+    bench_cmd->add_option("--integrator", bench.integrator, "Estimator: books (default: the books' own, as their code runs) or nee");
+    bench_cmd->add_option("--sampler", bench.sampler, "Random numbers: random (default) or sobol");
     bench_cmd->add_option("--build", bench.build, "Instead: build a BVH over N random spheres, print seconds and bytes per primitive");
+
+    ErrorBenchCliOptions error_bench;
+    CLI::App* error_cmd = bench_cmd->add_subcommand(
+        "error", "Run time against error: each estimator and sampler at 1, 2, 4, ... spp, against a reference");
+    error_cmd->add_option("--scene", error_bench.scene, "Built-in scene name or a .json scene file")->required();
+    error_cmd->add_option("--reference", error_bench.reference,
+                          "Reference image (.pfm) of the same size; default: rendered once (nee, sobol, other seeds) and cached");
+    error_cmd->add_option("--max-spp", error_bench.max_spp, "Last level of samples per pixel (default 256)");
+    error_cmd->add_option("--seconds", error_bench.seconds, "Instead: double the samples while a render has taken less CPU time");
+    error_cmd->add_option("--seeds", error_bench.seeds, "Renders per level, with seeds 0..K-1, averaged (default 4)");
+    error_cmd->add_option("--integrator", error_bench.integrators, "Comma-separated estimators (default books,nee)")->delimiter(',');
+    error_cmd->add_option("--sampler", error_bench.samplers, "Comma-separated samplers (default random,sobol)")->delimiter(',');
+    error_cmd->add_option("--width", error_bench.width, "Image width (default 200; the height follows the scene's aspect)");
+    error_cmd->add_option("--depth", error_bench.depth, "Maximum path segments (default: the scene's)");
+    error_cmd->add_option("--threads", error_bench.threads, "Render threads (default: all hardware threads)");
+    error_cmd->add_option("--reference-spp", error_bench.reference_spp, "Samples of the rendered reference (default: 16 x the last level, at least 4096)");
+    error_cmd->add_option("--cache-dir", error_bench.cache_dir, "Where rendered references are kept (default $XDG_CACHE_HOME/glint or ~/.cache/glint)");
+    error_cmd->add_option("--csv", error_bench.csv, "Write the rows here: integrator, sampler, spp, seconds, wall_seconds, mse, rmse, relmse, seeds");
+    error_cmd->add_option("--plot", error_bench.plot, "Draw error against time and samples to this .png (python3-matplotlib)");
 
     try {
         app.parse(argc, argv);
@@ -100,7 +121,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand(render_cmd)) return run_render(render);
     if (app.got_subcommand(export_cmd)) return run_export(exp);
     if (app.got_subcommand(stress_cmd)) return run_stress(stress);
-    if (app.got_subcommand(bench_cmd)) return run_bench(bench);
+    if (app.got_subcommand(bench_cmd)) return error_cmd->parsed() ? run_bench_error(error_bench) : run_bench(bench);
 
     std::smatch m;
     if (!std::regex_match(view_size, m, std::regex("([0-9]{1,5})x([0-9]{1,5})")) || std::stoi(m[1]) <= 0 || std::stoi(m[2]) <= 0) {

@@ -11,6 +11,7 @@ add_library(glint_renderer STATIC
   math/glibc_random.cpp
   math/transform.cpp
   render/bench.cpp
+  render/error_bench.cpp
   render/render.cpp
   render/stress.cpp
   render/thread_pool.cpp

@@ -9,6 +9,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -256,4 +257,56 @@ TEST(Cli, RenderChoosesItsAccelerationStructureAndKernel) {
         EXPECT_EQ(r.status, 2) << r.err;
         EXPECT_NE(r.err.find("no Embree backend"), std::string::npos) << r.err;
     }
+}
+
+TEST(Cli, RenderChoosesItsEstimatorAndSampler) {
+    std::string a = temp_path("est-books.pfm"), b = temp_path("est-nee.pfm"), c = temp_path("est-nee-sobol.pfm");
+    std::string common = "render --scene cornell-box --width 24 --spp 4 --threads 2 ";
+    GlintRun r = run_glint(common + "--integrator books --out " + a);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("books, random"), std::string::npos) << r.err;
+    ASSERT_EQ(run_glint(common + "--out " + b).status, 0);  // nee is the default
+    r = run_glint(common + "--sampler sobol --out " + c);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("nee, sobol"), std::string::npos) << r.err;
+    EXPECT_NE(read_file(a), read_file(b));
+    EXPECT_NE(read_file(b), read_file(c));
+    std::string out = temp_path("est-bad.png");
+    expect_usage_error(common + "--integrator whitted --out " + out, "--integrator: expected books or nee, got 'whitted'", out);
+    expect_usage_error(common + "--sampler halton --out " + out, "--sampler: expected random or sobol, got 'halton'", out);
+    expect_usage_error("bench --scenes cover --integrator nope --json " + out, "--integrator", out);
+}
+
+TEST(Cli, BenchErrorWritesRowsForEveryConfigurationAndChecksItsInput) {
+    std::string csv = temp_path("error.csv"), cache = temp_path("error-cache");
+    std::remove(csv.c_str());
+    std::filesystem::remove_all(cache);
+    GlintRun r = run_glint("bench error --scene cornell-box --width 16 --max-spp 4 --seeds 2 --reference-spp 64 --threads 2 "
+                           "--cache-dir " + cache + " --csv " + csv);
+    ASSERT_EQ(r.status, 0) << r.out << r.err;
+    EXPECT_NE(r.out.find("reference: rendering 16x16 at 64 spp"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("slope mse/spp"), std::string::npos) << r.out;
+    std::string text = read_file(csv);
+    EXPECT_EQ(text.rfind("integrator,sampler,spp,seconds,wall_seconds,mse,rmse,relmse,seeds\n", 0), 0u) << text;
+    for (const char* row : {"books,random,1,", "books,random,4,", "books,sobol,2,", "nee,random,4,", "nee,sobol,1,"})
+        EXPECT_NE(text.find(row), std::string::npos) << row << " in " << text;
+    EXPECT_EQ(line_count(text), 1 + 4 * 3);
+    // The reference is cached under a name that says how it was made, and found again.
+    EXPECT_TRUE(exists(cache + "/reference-cornell-box-16x16-depth50-64spp-nee-sobol-seed1000003.pfm"));
+    r = run_glint("bench error --scene cornell-box --width 16 --max-spp 2 --seeds 1 --reference-spp 64 --integrator nee "
+                  "--sampler sobol --cache-dir " + cache + " --csv " + csv);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("(cached)"), std::string::npos) << r.out;
+    EXPECT_EQ(line_count(read_file(csv)), 1 + 2);
+
+    std::string out = temp_path("error-bad.csv");
+    std::string base = "bench error --scene cornell-box --width 16 --csv " + out + " ";
+    expect_usage_error(base + "--integrator nope", "--integrator", out);
+    expect_usage_error(base + "--sampler nope", "--sampler", out);
+    expect_usage_error(base + "--seeds 0", "--seeds", out);
+    expect_usage_error(base + "--max-spp 0", "--max-spp", out);
+    expect_usage_error(base + "--max-spp 4 --seconds 1", "one or the other", out);
+    expect_usage_error(base + "--reference " + temp_path("no-such-ref.pfm"), "no-such-ref.pfm", out);
+    expect_usage_error(base + "--plot " + temp_path("p.jpg"), "--plot", out);
+    expect_usage_error("bench error --scene nosuch --csv " + out, "unknown scene 'nosuch'", out);
 }

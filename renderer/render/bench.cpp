@@ -49,7 +49,8 @@ TimedRender render_timed(ThreadPool& pool, const CameraDesc& camera_desc, const 
     return r;
 }
 
-Result<BenchResult> run_bench(const BenchWorkload& w, int threads, bool generic_kernel, bool embree) {
+Result<BenchResult> run_bench(const BenchWorkload& w, int threads, bool generic_kernel, bool embree, Integrator integrator,
+                              SamplerKind sampler) {
     std::optional<Scene> scene = make_builtin_scene(w.scene);
     if (!scene) return Error{std::string("unknown scene '") + w.scene + "'"};
     BenchResult r;
@@ -78,6 +79,10 @@ Result<BenchResult> run_bench(const BenchWorkload& w, int threads, bool generic_
     settings.seed = 0;
     settings.generic_kernel = generic_kernel;
     settings.embree = embree;
+    settings.integrator = integrator;
+    settings.sampler = sampler;
+    r.integrator = integrator_names[static_cast<int>(integrator)];
+    r.sampler = sampler_names[static_cast<int>(sampler)];
     r.kernel = generic_kernel ? "generic" : "specialised";
     ThreadPool pool(threads);
     TimedRender timed = render_timed(pool, scene->camera, *compiled, settings);

@@ -28,11 +28,12 @@ struct BenchResult {
     int threads = 1;
     std::string accel = "bvh";
     std::string integrator = "books";
+    std::string sampler = "random";
     std::string kernel = "specialised";  ///< or "generic" (RenderSettings::generic_kernel)
     double build_seconds = 0;  ///< compile_scene: validation, BLAS and TLAS builds
     double wall_seconds = 0, cpu_seconds = 0;  ///< of the render alone
     uint64_t samples = 0;
-    uint64_t rays = 0;  ///< every ray traced: camera and bounce segments (each an intersection query)
+    uint64_t rays = 0;  ///< every ray traced: camera, bounce and shadow rays (each a query of the scene)
     double mrays_per_cpu_second() const { return cpu_seconds > 0 ? rays / cpu_seconds * 1e-6 : 0.0; }
 };
 
@@ -46,8 +47,9 @@ TimedRender render_timed(ThreadPool& pool, const CameraDesc& camera, const Compi
                          const RenderSettings& settings);
 
 /// Compiles and renders a workload with seed 0 on `threads` threads, with the generic kernel if asked and
-/// through Embree if asked (then build_seconds includes Embree's build).
-Result<BenchResult> run_bench(const BenchWorkload& workload, int threads, bool generic_kernel = false, bool embree = false);
+/// through Embree if asked (then build_seconds includes Embree's build), by the estimator and sampler given.
+Result<BenchResult> run_bench(const BenchWorkload& workload, int threads, bool generic_kernel = false, bool embree = false,
+                              Integrator integrator = Integrator::books, SamplerKind sampler = SamplerKind::random);
 
 struct BuildBenchResult {
     size_t primitives = 0;
