@@ -2,6 +2,8 @@
 
 #include "cli.h"
 
+#include "integrator/path_tracer.h"
+
 #ifdef GLINT_HAVE_VIEWER
 #include "viewer/viewer.h"
 #endif
@@ -33,6 +35,9 @@ int main(int argc, char** argv) {
     app.add_option("--threads", view_threads, "Viewer: render threads (default: all hardware threads)");
     app.add_option("--screenshot-dir", screenshot_dir, "Viewer: folder for F12 screenshots (default: the working directory)");
     app.add_option("--exit-after-spp", exit_after_spp, "Viewer: render to N samples per pixel at full resolution, then exit");
+    std::string view_integrator = "nee", view_sampler = "random";
+    app.add_option("--integrator", view_integrator, "Viewer: estimator, nee (default) or books");
+    app.add_option("--sampler", view_sampler, "Viewer: random (default) or sobol");
     app.add_option("--screenshot", screenshot, "Viewer: with --exit-after-spp, write the final image here (.png or .pfm)");
 
     app.add_subcommand("scenes", "List the built-in scenes");
@@ -145,8 +150,20 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "glint: error: --screenshot needs --exit-after-spp N\n");
         return exit_usage;
     }
+    glint::Integrator integrator;
+    if (!glint::parse_integrator(view_integrator, &integrator)) {
+        std::fprintf(stderr, "glint: error: --integrator: expected books or nee, got '%s'\n", view_integrator.c_str());
+        return exit_usage;
+    }
+    glint::SamplerKind sampler;
+    if (!glint::parse_sampler(view_sampler, &sampler)) {
+        std::fprintf(stderr, "glint: error: --sampler: expected random or sobol, got '%s'\n", view_sampler.c_str());
+        return exit_usage;
+    }
 #ifdef GLINT_HAVE_VIEWER
     glint::viewer::ViewerOptions options;
+    options.integrator = integrator;
+    options.sampler = sampler;
     options.scene = view_scene;
     options.width = std::stoi(m[1]);
     options.height = std::stoi(m[2]);

@@ -45,6 +45,8 @@ public:
         m_settings.width = options.width;
         m_settings.height = options.height;
         m_settings.seed = options.seed;
+        m_settings.integrator = options.integrator;
+        m_settings.sampler = options.sampler;
         m_threads = options.threads > 0 ? options.threads : ThreadPool::hardware_threads();
         m_spp_target = options.exit_after_spp;
         glfwSetWindowUserPointer(window, this);  // for on_key
@@ -537,6 +539,17 @@ private:
         ImGui::Text("%d x %d", m_settings.width, m_settings.height);
         changed |= ImGui::InputInt("spp target (0 = none)", &m_spp_target);
         changed |= ImGui::SliderInt("max depth", &m_settings.max_depth, 1, 100);
+        int integrator = static_cast<int>(m_settings.integrator), sampler = static_cast<int>(m_settings.sampler);
+        if (ImGui::Combo("estimator", &integrator, integrator_names, 2)) {
+            m_settings.integrator = static_cast<Integrator>(integrator);
+            changed = true;
+        }
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("nee: light sampling with MIS; books: the books' own estimator");
+        if (ImGui::Combo("sampler", &sampler, sampler_names, 2)) {
+            m_settings.sampler = static_cast<SamplerKind>(sampler);
+            changed = true;
+        }
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("random: independent numbers; sobol: Owen-scrambled Sobol points");
         changed |= ImGui::SliderInt("threads", &m_threads, 1, std::max(2, 2 * ThreadPool::hardware_threads()));
         int seed = static_cast<int>(m_settings.seed);
         if (ImGui::InputInt("seed", &seed)) {

@@ -2,6 +2,8 @@
 // The interactive viewer: a GLFW window showing the render worker's newest frame as a texture, with ImGui
 // panels that edit the scene description, the camera and the render settings.
 
+#include "integrator/path_tracer.h"
+
 #include <optional>
 #include <string>
 
@@ -15,6 +17,8 @@ struct ViewerOptions {
     std::string screenshot_dir = ".";
     int exit_after_spp = 0;  ///< > 0: render to this many samples per pixel, then exit
     std::string screenshot;  ///< with exit_after_spp: write the final image here (.png or .pfm)
+    Integrator integrator = Integrator::nee;
+    SamplerKind sampler = SamplerKind::random;
 };
 
 /// Runs the viewer until its window closes; returns the process exit status (2 when there is no display).
