@@ -77,6 +77,9 @@ int run_render(const RenderOptions& o) {
     if (!parse_integrator(o.integrator, &integrator)) return usage_error("--integrator: expected books or nee, got '" + o.integrator + "'");
     SamplerKind sampler;
     if (!parse_sampler(o.sampler, &sampler)) return usage_error("--sampler: expected random or sobol, got '" + o.sampler + "'");
+    if (o.noise_threshold && !(*o.noise_threshold > 0.0 && *o.noise_threshold < 1e3))
+        return usage_error("--noise-threshold: expected a positive relative error such as 0.02, got " + std::to_string(*o.noise_threshold));
+    if (o.time && !(*o.time > 0.0 && *o.time < 1e7)) return usage_error("--time: expected a positive number of seconds, got " + std::to_string(*o.time));
     Result<Scene> scene = load_scene_source(o.scene);
     if (!scene) return usage_error(scene.error());
     const RenderDefaults& d = scene->defaults;
@@ -85,10 +88,12 @@ int run_render(const RenderOptions& o) {
     double aspect = static_cast<double>(d.width) / d.height;
     settings.width = o.width.value_or(o.height ? std::max(1, static_cast<int>(*o.height * aspect)) : d.width);
     settings.height = o.height.value_or(o.width ? std::max(1, static_cast<int>(*o.width / aspect)) : d.height);
-    settings.samples_per_pixel = o.spp.value_or(d.samples_per_pixel);
+    // With a time budget and no sample count, the budget alone ends the render.
+    settings.samples_per_pixel = o.spp.value_or(o.time ? (1 << 24) : d.samples_per_pixel);
     settings.max_depth = o.depth.value_or(d.max_depth);
     settings.seed = o.seed;
     settings.generic_kernel = o.generic;
+    settings.noise_threshold = static_cast<float>(o.noise_threshold.value_or(0.0));
     settings.integrator = integrator;
     settings.sampler = sampler;
     if (static_cast<int64_t>(settings.width) * settings.height > (int64_t{1} << 28))
@@ -119,8 +124,31 @@ int run_render(const RenderOptions& o) {
     PassControl control;
     control.progress = [&](double f) { bar.update(f); };
     auto start = std::chrono::steady_clock::now();
-    render_pass(pool, *compiled, camera, settings, state, settings.samples_per_pixel, control);
-    double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+    const size_t pixels = static_cast<size_t>(settings.width) * settings.height;
+    if (!o.noise_threshold && !o.time) {
+        render_pass(pool, *compiled, camera, settings, state, settings.samples_per_pixel, control);
+    } else {
+        // Passes of 16 samples and then as many as the pixels still sampled have (16, 32, 64, ... in all):
+        // a schedule fixed in advance, so that which pixels stop, and when, depends on the film alone. A time
+        // budget shortens the last pass to what the time left allows, at the rate measured so far.
+        control.progress = nullptr;
+        while (state.samples < settings.samples_per_pixel) {
+            int count = std::min(std::max(state.samples, 16), settings.samples_per_pixel - state.samples);
+            if (o.time) {
+                double left = *o.time - elapsed();
+                if (left <= 0) break;
+                if (state.samples > 0) {
+                    double per_sample = elapsed() / state.samples;  // per sample of every pixel still sampled
+                    count = static_cast<int>(std::clamp(left / std::max(per_sample, 1e-12), 1.0, static_cast<double>(count)));
+                }
+            }
+            render_pass(pool, *compiled, camera, settings, state, count, control);
+            bar.update(o.time ? std::min(1.0, elapsed() / *o.time) : static_cast<double>(state.samples) / settings.samples_per_pixel);
+            if (o.noise_threshold && update_converged(state, settings.noise_threshold) == 0) break;
+        }
+    }
+    double seconds = elapsed();
     bar.finish();
 
     Status saved = *format == ImageFormat::png
@@ -130,9 +158,16 @@ int run_render(const RenderOptions& o) {
         std::fprintf(stderr, "glint: error: %s\n", saved.error().c_str());
         return exit_failure;
     }
-    uint64_t samples = static_cast<uint64_t>(settings.width) * settings.height * settings.samples_per_pixel;
+    uint64_t samples = state.film.total_samples() + state.film.dropped_samples();
+    if (o.noise_threshold)
+        std::fprintf(stderr, "glint: adaptive: %.1f spp on average; %zu of %zu pixels stopped below relative error %g; "
+                             "mean relative error %.4f\n",
+                     static_cast<double>(samples) / pixels, state.converged_count, pixels, *o.noise_threshold,
+                     state.film.mean_relative_error());
+    else if (o.time)
+        std::fprintf(stderr, "glint: %d spp in the time given; mean relative error %.4f\n", state.samples, state.film.mean_relative_error());
     std::fprintf(stderr, "glint: %s %dx%d, %d spp, depth %d, %d threads, %s, %s, %s: %.3f s, %llu samples, %.0f samples/s",
-                 o.out.c_str(), settings.width, settings.height, settings.samples_per_pixel, settings.max_depth, threads,
+                 o.out.c_str(), settings.width, settings.height, state.samples, settings.max_depth, threads,
                  o.accel == "embree" ? "Embree" : "built-in BVH", o.integrator.c_str(), o.sampler.c_str(),
                  seconds, static_cast<unsigned long long>(samples), samples / std::max(seconds, 1e-9));
     std::fprintf(stderr, "; dropped (non-finite) %llu, negative %llu, self-hits %llu\n",

@@ -22,6 +22,8 @@ struct RenderOptions {
     std::string accel = "bvh";  ///< bvh or embree
     std::string integrator = "nee";  ///< books or nee
     std::string sampler = "random";  ///< random or sobol
+    std::optional<double> noise_threshold;  ///< adaptive sampling: stop pixels below this relative error
+    std::optional<double> time;  ///< render until this many seconds have passed (the spp then a cap)
 };
 
 struct ExportOptions {

@@ -56,6 +56,9 @@ int main(int argc, char** argv) {
     render_cmd->add_flag("--generic", render.generic, "Trace with the generic kernel instead of the scene's specialised one (same image)");
     render_cmd->add_option("--integrator", render.integrator, "Estimator: nee (light sampling with MIS, default) or books (the books' own)");
     render_cmd->add_option("--sampler", render.sampler, "Random numbers: random (independent, default) or sobol (Owen-scrambled Sobol)");
+    render_cmd->add_option("--noise-threshold", render.noise_threshold,
+                           "Adaptive sampling: stop sampling pixels whose relative standard error is below this (such as 0.02)");
+    render_cmd->add_option("--time", render.time, "Render until this many seconds have passed; --spp is then a cap (default none)");
 
     ExportOptions exp;
     CLI::App* export_cmd = app.add_subcommand("export", "Write a scene as a JSON scene file");

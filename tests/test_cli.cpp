@@ -310,3 +310,23 @@ TEST(Cli, BenchErrorWritesRowsForEveryConfigurationAndChecksItsInput) {
     expect_usage_error(base + "--plot " + temp_path("p.jpg"), "--plot", out);
     expect_usage_error("bench error --scene nosuch --csv " + out, "unknown scene 'nosuch'", out);
 }
+
+TEST(Cli, RenderSamplesAdaptivelyOrForATimeAndChecksThoseFlags) {
+    std::string a = temp_path("adaptive1.pfm"), b = temp_path("adaptive2.pfm"), t = temp_path("timed.png");
+    std::string common = "render --scene cornell-box --width 24 --spp 64 --noise-threshold 0.3 ";
+    GlintRun r = run_glint(common + "--threads 1 --out " + a);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("pixels stopped below relative error 0.3"), std::string::npos) << r.err;
+    ASSERT_EQ(run_glint(common + "--threads 2 --out " + b).status, 0);
+    EXPECT_EQ(read_file(a), read_file(b));  // the pass schedule is fixed: any thread count, the same image
+    std::remove(t.c_str());
+    r = run_glint("render --scene cornell-box --width 24 --time 0.3 --out " + t);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("spp in the time given"), std::string::npos) << r.err;
+    EXPECT_TRUE(exists(t));
+    std::string out = temp_path("adaptive-bad.png");
+    expect_usage_error("render --scene cornell-box --out " + out + " --noise-threshold 0", "--noise-threshold", out);
+    expect_usage_error("render --scene cornell-box --out " + out + " --noise-threshold -1", "--noise-threshold", out);
+    expect_usage_error("render --scene cornell-box --out " + out + " --time 0", "--time", out);
+    expect_usage_error("render --scene cornell-box --out " + out + " --time nan", "--time", out);
+}

@@ -423,3 +423,68 @@ TEST(NextEventEstimation, RendersTheSameForAnyThreadCountAndPassSplitWithBothSam
 
 }  // namespace
 }  // namespace glint
+
+namespace glint {
+namespace {
+
+TEST(AdaptiveSampling, StopsQuietPixelsButNotTheNeighboursOfANoisyOne) {
+    RenderSettings settings;
+    settings.width = 8;
+    settings.height = 6;
+    RenderState state = make_render_state(settings);
+    Rng rng(1, 2);
+    for (int s = 0; s < 16; ++s)
+        for (int y = 0; y < 6; ++y)
+            for (int x = 0; x < 8; ++x) state.film.add_sample(x, y, x == 5 && y == 2 ? Color(rng.next_float() * 10.0f) : Color(0.5f));
+    state.samples = 16;
+    EXPECT_EQ(update_converged(state, 0.05f), 9u);  // the noisy pixel and its eight neighbours
+    for (int y = 0; y < 6; ++y)
+        for (int x = 0; x < 8; ++x)
+            EXPECT_EQ(state.converged[static_cast<size_t>(y) * 8 + x], std::abs(x - 5) <= 1 && std::abs(y - 2) <= 1 ? 0 : 1) << x << "," << y;
+    // Below the minimum of samples nothing stops; reset forgets it all.
+    RenderState early = make_render_state(settings);
+    early.samples = 8;
+    EXPECT_EQ(update_converged(early, 0.05f), 48u);
+    reset(state);
+    EXPECT_TRUE(state.converged.empty());
+    EXPECT_EQ(state.converged_count, 0u);
+}
+
+TEST(AdaptiveSampling, ConvergedPixelsTakeNoMoreSamplesAndTheImageIsTheSameForAnyThreadCount) {
+    Scene s = *make_builtin_scene("cornell-box");
+    CompiledScene c = compile_ok(s);
+    RenderSettings settings;
+    settings.width = settings.height = 24;
+    settings.max_depth = 8;
+    settings.noise_threshold = 0.2f;
+    Camera cam = make_camera(s.camera, 24, 24, c.render_origin);
+    auto render = [&](int threads) {
+        ThreadPool pool(threads);
+        RenderState state = make_render_state(settings);
+        for (int count : {16, 16, 32, 64}) {
+            EXPECT_TRUE(render_pass(pool, c, cam, settings, state, count));
+            update_converged(state, settings.noise_threshold);
+        }
+        return state;
+    };
+    RenderState one = render(1), two = render(2);
+    EXPECT_EQ(one.film.linear_rgb(), two.film.linear_rgb());
+    EXPECT_EQ(one.converged, two.converged);
+    ASSERT_GT(one.converged_count, 0u);
+    ASSERT_LT(one.converged_count, 24u * 24u);
+    size_t stopped_early = 0;
+    for (int y = 0; y < 24; ++y)
+        for (int x = 0; x < 24; ++x) {
+            const PixelAccum& p = one.film.pixel(x, y);
+            if (one.converged[static_cast<size_t>(y) * 24 + x]) {
+                EXPECT_LT(relative_error(p), settings.noise_threshold) << x << "," << y;
+                stopped_early += p.count < 128;
+            } else {
+                EXPECT_EQ(p.count + p.dropped, 128u) << x << "," << y;
+            }
+        }
+    EXPECT_GT(stopped_early, 0u);
+}
+
+}  // namespace
+}  // namespace glint

@@ -70,8 +70,11 @@ void RenderWorker::run() {
     for (;;) {
         {
             std::unique_lock lock(m_mutex);
-            bool done = have_job && (job.paused || (job.spp_target > 0 && !needs_reset && state.samples >= job.spp_target &&
-                                                    preview_stage >= std::size(preview_blocks)));
+            bool full = !needs_reset && preview_stage >= std::size(preview_blocks);
+            bool all_converged = full && state.film.width() != 0 && state.converged_count ==
+                                 static_cast<size_t>(state.film.width()) * state.film.height();
+            bool done = have_job && (job.paused || (full && job.spp_target > 0 && state.samples >= job.spp_target) ||
+                                     (full && job.settings.noise_threshold > 0.0f && all_converged));
             if (done || !have_job) {
                 if (have_job && !frame.idle) {
                     frame.idle = true;
@@ -134,6 +137,11 @@ void RenderWorker::run() {
                 needs_reset = false;
             }
             completed = render_pass(*pool, *job.scene, camera, job.settings, state, 1, control);
+            // Adaptive sampling stops pixels at the pass boundaries glint render uses (16, 32, 64, ... spp),
+            // so that the viewer's image is the command line's.
+            if (completed && job.settings.noise_threshold > 0.0f && state.samples >= 16 &&
+                (state.samples & (state.samples - 1)) == 0)
+                update_converged(state, job.settings.noise_threshold);
             if (completed) {
                 // Resolve on every thread into a buffer nobody else holds any more (no fresh pages each pass).
                 std::shared_ptr<std::vector<float>> out;
@@ -161,6 +169,7 @@ void RenderWorker::run() {
                 frame.dropped_samples = total.dropped;
                 frame.negative_samples = total.negative;
                 frame.self_hits = state.self_hits;
+                frame.converged_pixels = state.converged_count;
             }
         }
         if (!completed) continue;  // a new job arrived: pick it up

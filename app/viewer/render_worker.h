@@ -48,6 +48,7 @@ struct DisplayFrame {
     uint64_t dropped_samples = 0;  ///< non-finite samples left out of the accumulation
     uint64_t negative_samples = 0;  ///< samples with a negative component
     uint64_t self_hits = 0;  ///< rays that re-hit the surface they left (RenderState::self_hits)
+    size_t converged_pixels = 0;  ///< adaptive sampling: pixels no longer sampled
     bool idle = false;  ///< the target is reached or the worker is paused
     std::shared_ptr<const std::vector<ObjectRef>> object_ids;  ///< per pixel, for selection highlights
 };

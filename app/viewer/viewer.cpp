@@ -550,6 +550,15 @@ private:
             changed = true;
         }
         if (ImGui::IsItemHovered()) ImGui::SetTooltip("random: independent numbers; sobol: Owen-scrambled Sobol points");
+        ImGui::InputFloat("noise target", &m_noise_target, 0.0f, 0.0f, "%.4f");
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("Mean relative standard error to aim for; the statistics show the time left to reach it");
+        m_noise_target = std::clamp(m_noise_target, 1e-4f, 10.0f);
+        if (ImGui::Checkbox("adaptive: stop pixels below the target", &m_adaptive)) changed = true;
+        float threshold = m_adaptive ? m_noise_target : 0.0f;
+        if (threshold != m_settings.noise_threshold) {
+            m_settings.noise_threshold = threshold;
+            changed = true;
+        }
         changed |= ImGui::SliderInt("threads", &m_threads, 1, std::max(2, 2 * ThreadPool::hardware_threads()));
         int seed = static_cast<int>(m_settings.seed);
         if (ImGui::InputInt("seed", &seed)) {
@@ -572,6 +581,16 @@ private:
         ImGui::Text("samples/s: %.3g   rays/s: %.3g", m_frame.samples_per_second, m_frame.rays_per_second);
         ImGui::Text("since last change: %.1f s%s", m_frame.seconds, m_frame.idle ? (m_paused ? " (paused)" : " (done)") : "");
         ImGui::Text("noise (mean rel. std. error): %.4f", m_frame.spp >= 2 ? m_frame.relative_error : 0.0);
+        // The error falls as 1 / sqrt(samples): the time so far times (error / target)^2 - 1 is what is left.
+        if (m_frame.spp >= 2 && m_frame.relative_error > 0.0) {
+            double left = m_frame.seconds * ((m_frame.relative_error / m_noise_target) * (m_frame.relative_error / m_noise_target) - 1.0);
+            if (left <= 0.0)
+                ImGui::Text("noise target %.4f reached", m_noise_target);
+            else
+                ImGui::Text("time to noise %.4f: about %.0f s", m_noise_target, left);
+        }
+        if (m_settings.noise_threshold > 0.0f)
+            ImGui::Text("adaptive: %zu of %d pixels stopped", m_frame.converged_pixels, m_settings.width * m_settings.height);
         ImGui::Text("dropped (non-finite) %llu, negative %llu, self-hits %llu",
                     static_cast<unsigned long long>(m_frame.dropped_samples),
                     static_cast<unsigned long long>(m_frame.negative_samples),
@@ -664,6 +683,8 @@ private:
     int m_threads = 2;
     bool m_paused = false;
     float m_exposure = 1.0f, m_shown_exposure = 1.0f;
+    float m_noise_target = 0.02f;  ///< the noise the statistics estimate the time to
+    bool m_adaptive = false;  ///< adaptive sampling at m_noise_target
     uint64_t m_job = 0;
     DisplayFrame m_frame;
     std::vector<uint8_t> m_display;

@@ -46,6 +46,14 @@ double Film::mean_relative_error() const {
     return e.pixels ? e.error_sum / static_cast<double>(e.pixels) : std::numeric_limits<double>::infinity();
 }
 
+double relative_error(const PixelAccum& p) {
+    if (p.count < 2) return std::numeric_limits<double>::infinity();
+    double n = p.count;
+    double mean = luminance(p.sum[0], p.sum[1], p.sum[2]) / n;
+    double variance = std::max(0.0, (p.luminance_sq_sum - n * mean * mean) / (n - 1.0));
+    return std::sqrt(variance / n) / std::max(mean, 1e-3);
+}
+
 Film::RowSummary Film::summarize_rows(int y0, int y1) const {
     RowSummary e;
     for (size_t i = static_cast<size_t>(y0) * m_width; i < static_cast<size_t>(y1) * m_width; ++i) {
@@ -53,10 +61,7 @@ Film::RowSummary Film::summarize_rows(int y0, int y1) const {
         e.dropped += p.dropped;
         e.negative += p.negative;
         if (p.count < 2) continue;
-        double n = p.count;
-        double mean = luminance(p.sum[0], p.sum[1], p.sum[2]) / n;
-        double variance = std::max(0.0, (p.luminance_sq_sum - n * mean * mean) / (n - 1.0));
-        e.error_sum += std::sqrt(variance / n) / std::max(mean, 1e-3);
+        e.error_sum += relative_error(p);
         ++e.pixels;
     }
     return e;

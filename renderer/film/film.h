@@ -17,6 +17,10 @@ struct PixelAccum {
     uint32_t negative = 0;  ///< finite samples with a negative component (added, but counted: radiance is >= 0)
 };
 
+/// The relative standard error of a pixel's mean luminance: the standard error over max(mean, 1e-3);
+/// infinity below two samples.
+double relative_error(const PixelAccum& p);
+
 class Film {
 public:
     Film() = default;

@@ -3,6 +3,7 @@
 #include "accel/embree_scene.h"
 #include "integrator/path_tracer.h"
 
+#include <algorithm>
 #include <mutex>
 
 namespace glint {
@@ -39,6 +40,36 @@ void reset(RenderState& state) {
     state.film.clear();
     state.samples = 0;
     state.self_hits = 0;
+    state.converged.clear();
+    state.converged_count = 0;
+}
+
+size_t update_converged(RenderState& state, float threshold, int min_samples) {
+    const Film& film = state.film;
+    const int w = film.width(), h = film.height();
+    const size_t pixels = static_cast<size_t>(w) * h;
+    if (!(threshold > 0.0f) || state.samples < std::max(min_samples, 2)) return pixels - state.converged_count;
+    // Each pixel's error, then the largest over its 3 x 3 neighbourhood against the threshold.
+    std::vector<float> error(pixels);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) error[static_cast<size_t>(y) * w + x] = static_cast<float>(relative_error(film.pixel(x, y)));
+    if (state.converged.empty()) state.converged.assign(pixels, 0);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            uint8_t& done = state.converged[static_cast<size_t>(y) * w + x];
+            if (done) continue;
+            float worst = 0.0f;
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    int nx = std::clamp(x + dx, 0, w - 1), ny = std::clamp(y + dy, 0, h - 1);
+                    worst = std::max(worst, error[static_cast<size_t>(ny) * w + nx]);
+                }
+            if (worst < threshold) {
+                done = 1;
+                ++state.converged_count;
+            }
+        }
+    return pixels - state.converged_count;
 }
 
 bool render_pass(ThreadPool& pool, const CompiledScene& scene, const Camera& camera, const RenderSettings& settings,
@@ -63,9 +94,11 @@ bool render_pass(ThreadPool& pool, const CompiledScene& scene, const Camera& cam
         int x0 = (tile % tiles_x) * tile_size, y0 = (tile / tiles_x) * tile_size;
         int x1 = std::min(x0 + tile_size, film.width()), y1 = std::min(y0 + tile_size, film.height());
         PathStats stats;
+        const uint8_t* converged = state.converged.empty() ? nullptr : state.converged.data();
         for (int y = y0; y < y1; ++y)
             for (int x = x0; x < x1; ++x) {
                 uint64_t pixel = static_cast<uint64_t>(y) * film.width() + x;
+                if (converged && converged[pixel]) continue;
                 for (int s = first; s < first + count; ++s)
                     film.add_sample(x, y, sample_pixel(kernel, scene, camera, settings, x, y, pixel, static_cast<uint64_t>(s), &stats));
             }

@@ -29,13 +29,19 @@ struct RenderSettings {
     /// The estimator (integrator/path_tracer.h) and where its random numbers come from.
     Integrator integrator = Integrator::nee;
     SamplerKind sampler = SamplerKind::random;
+    /// Adaptive sampling: when above 0, update_converged() stops pixels whose relative standard error (and
+    /// that of each neighbour) has fallen below it; render_pass() then leaves them as they are.
+    float noise_threshold = 0.0f;
 };
 
 /// Accumulated samples of one image: `samples` per pixel so far, all pixels alike after a completed pass.
 struct RenderState {
     Film film;
-    int samples = 0;
+    int samples = 0;  ///< samples of every pixel still sampled (all of them without adaptive sampling)
     uint64_t self_hits = 0;  ///< rays that re-hit the surface they left (PathStats::self_hits), over all passes
+    /// Adaptive sampling: 1 for each pixel that stopped (update_converged), row-major; empty while none has.
+    std::vector<uint8_t> converged;
+    size_t converged_count = 0;
 };
 
 RenderState make_render_state(const RenderSettings& settings);
@@ -55,6 +61,12 @@ struct PassControl {
 /// count or pass split. Returns false when cancelled, in which case the state is part-updated: reset it.
 bool render_pass(ThreadPool& pool, const CompiledScene& scene, const Camera& camera, const RenderSettings& settings,
                  RenderState& state, int count, const PassControl& control = {});
+
+/// Adaptive sampling, at a pass boundary: marks converged every pixel with at least `min_samples` samples
+/// whose relative standard error, and that of each of its eight neighbours, is below `threshold` (the
+/// neighbours guard against a dark pixel whose few samples all missed the light). Later passes skip
+/// them. Deterministic: it depends only on the film. Returns the number of pixels still sampled.
+size_t update_converged(RenderState& state, float threshold, int min_samples = 16);
 
 /// A quick look for interactive display only, never accumulated: one sample per `block` x `block` square
 /// of pixels (sample index 0 of the square's centre pixel), written to `rgb` as a reduced image of
