@@ -488,3 +488,18 @@ TEST(AdaptiveSampling, ConvergedPixelsTakeNoMoreSamplesAndTheImageIsTheSameForAn
 
 }  // namespace
 }  // namespace glint
+
+namespace glint {
+namespace {
+TEST(Sobol, TheByteTableGivesTheSecondDimensionsDirectionNumbers) {
+    Rng rng(9, 9);
+    for (int i = 0; i < 10000; ++i) {
+        uint32_t index = i < 5000 ? static_cast<uint32_t>(i) : rng.next_u32();
+        ASSERT_EQ(sobol_dimension1(index), sobol_dimension1_bitwise(index)) << index;
+    }
+    // The first points in index order (not Gray-code order): 0, 1/2, 3/4, 1/4, 5/8, 1/8, 3/8, 7/8.
+    const double expected[] = {0.0, 0.5, 0.75, 0.25, 0.625, 0.125, 0.375, 0.875};
+    for (uint32_t i = 0; i < 8; ++i) EXPECT_EQ(sobol_dimension1(i) * 0x1p-32, expected[i]) << i;
+}
+}  // namespace
+}  // namespace glint

@@ -26,12 +26,28 @@ inline uint32_t reverse_bits(uint32_t x) {
 inline uint32_t sobol_dimension0(uint32_t index) { return reverse_bits(index); }
 
 /// Sobol's second dimension (primitive polynomial x + 1): direction numbers v_k = v_{k-1} ^ (v_{k-1} >> 1)
-/// from v_0 = 2^31.
-inline uint32_t sobol_dimension1(uint32_t index) {
+/// from v_0 = 2^31, one per bit of the index, XORed together where the index has a 1.
+constexpr uint32_t sobol_dimension1_bitwise(uint32_t index) {
     uint32_t x = 0;
     for (uint32_t v = 1u << 31; index != 0; index >>= 1, v ^= v >> 1)
         if (index & 1u) x ^= v;
     return x;
+}
+namespace detail {
+/// The XOR of the direction numbers of each byte of the index, by byte position: four lookups instead of
+/// up to 32 steps (shuffled indices have high bits set).
+struct SobolByteTable {
+    uint32_t t[4][256];
+    constexpr SobolByteTable() : t{} {
+        for (int b = 0; b < 4; ++b)
+            for (uint32_t i = 0; i < 256; ++i) t[b][i] = sobol_dimension1_bitwise(i << (8 * b));
+    }
+};
+inline constexpr SobolByteTable sobol_byte_table{};
+}  // namespace detail
+inline uint32_t sobol_dimension1(uint32_t index) {
+    const auto& t = detail::sobol_byte_table.t;
+    return t[0][index & 255u] ^ t[1][(index >> 8) & 255u] ^ t[2][(index >> 16) & 255u] ^ t[3][index >> 24];
 }
 
 /// A permutation of 32-bit words in which each bit depends only on itself and the bits below it (adding
@@ -61,22 +77,23 @@ public:
 
     /// Dimension d's 2D point.
     Vec2 get2d(uint32_t d) const {
-        uint64_t h = mix64(m_key + d);
+        uint64_t h = mix64(m_key + d), g = mix64(h);
         uint32_t index = shuffled(h);
-        uint32_t x = owen_scramble(sobol_dimension0(index), static_cast<uint32_t>(mix64(h ^ 1u)));
-        uint32_t y = owen_scramble(sobol_dimension1(index), static_cast<uint32_t>(mix64(h ^ 2u)));
+        // owen_scramble(sobol_dimension0(i)) is reverse(upward_hash(i)): the two reversals cancel.
+        uint32_t x = reverse_bits(upward_hash(index, static_cast<uint32_t>(h >> 32)));
+        uint32_t y = owen_scramble(sobol_dimension1(index), static_cast<uint32_t>(g));
         return Vec2(fixed_to_unit_float(x), fixed_to_unit_float(y));
     }
     /// Dimension d's 1D number (the first coordinate of its 2D point).
     float get1d(uint32_t d) const {
         uint64_t h = mix64(m_key + d);
-        return fixed_to_unit_float(owen_scramble(sobol_dimension0(shuffled(h)), static_cast<uint32_t>(mix64(h ^ 1u))));
+        return fixed_to_unit_float(reverse_bits(upward_hash(shuffled(h), static_cast<uint32_t>(h >> 32))));
     }
 
 private:
     /// The sample index under this dimension's own scramble: a bijection under which the first 2^k indices
     /// map onto one aligned block of 2^k, whose Sobol points are a (0, k, 2)-net.
-    uint32_t shuffled(uint64_t h) const { return owen_scramble(m_sample, static_cast<uint32_t>(h >> 32)); }
+    uint32_t shuffled(uint64_t h) const { return owen_scramble(m_sample, static_cast<uint32_t>(h)); }
 
     uint64_t m_key = 0;
     uint32_t m_sample = 0;

@@ -33,7 +33,9 @@ PathKernel kernel_for(const CompiledScene& scene, const RenderSettings& settings
 }  // namespace
 
 RenderState make_render_state(const RenderSettings& settings) {
-    return RenderState{Film(settings.width, settings.height), 0};
+    RenderState state;
+    state.film = Film(settings.width, settings.height);
+    return state;
 }
 
 void reset(RenderState& state) {
