@@ -202,6 +202,9 @@ int run_stress(const StressOptions& o) {
         if (Status s = check_writable(o.json); !s) return usage_error(s.error());
 
     StressSettings settings;
+    if (!parse_integrator(o.integrator, &settings.integrator))
+        return usage_error("--integrator: expected books or nee, got '" + o.integrator + "'");
+    if (!parse_sampler(o.sampler, &settings.sampler)) return usage_error("--sampler: expected random or sobol, got '" + o.sampler + "'");
     settings.scales = o.scales;
     settings.offsets = o.offsets;
     settings.width = o.width;

@@ -40,6 +40,7 @@ struct StressOptions {
     std::optional<int> depth, threads;
     uint64_t seed = 0;
     std::string json;  ///< when not empty, also write the rows here
+    std::string integrator = "nee", sampler = "random";
 };
 
 struct BenchOptions {

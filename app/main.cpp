@@ -81,6 +81,8 @@ int main(int argc, char** argv) {
         ->check(non_negative_integer);
     stress_cmd->add_option("--threads", stress.threads, "Render threads (default: all hardware threads)");
     stress_cmd->add_option("--json", stress.json, "Also write the rows to this JSON file");
+    stress_cmd->add_option("--integrator", stress.integrator, "Estimator: nee (default) or books");
+    stress_cmd->add_option("--sampler", stress.sampler, "Random numbers: random (default) or sobol");
 
     BenchOptions bench;
     CLI::App* bench_cmd = app.add_subcommand(

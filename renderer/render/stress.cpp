@@ -23,6 +23,8 @@ Result<StressReport> run_stress(const Scene& scene, const StressSettings& s,
     settings.samples_per_pixel = s.samples_per_pixel;
     settings.max_depth = s.max_depth > 0 ? s.max_depth : scene.defaults.max_depth;
     settings.seed = s.seed;
+    settings.integrator = s.integrator;
+    settings.sampler = s.sampler;
     ThreadPool pool(s.threads > 0 ? s.threads : ThreadPool::hardware_threads());
 
     StressReport report;

@@ -3,6 +3,7 @@
 // distances from the origin, each variant compared with the unit one within the two renders' own noise.
 
 #include "film/film_compare.h"
+#include "integrator/path_tracer.h"
 #include "scene/compiled_scene.h"
 #include "scene/scene.h"
 #include "util/result.h"
@@ -24,6 +25,8 @@ struct StressSettings {
     int block = 0;  ///< comparison block size in pixels; 0: a fifth of the smaller image side
     uint64_t seed = 0;  ///< the unit reference's; variant k uses seed + 1 + k, so their noise is independent
     int threads = 0;  ///< 0: all hardware threads
+    Integrator integrator = Integrator::nee;
+    SamplerKind sampler = SamplerKind::random;
     double mean_sigmas = 4.0;  ///< the image means may differ by this many standard errors
     /// Family-wise false-alarm rate of the block test: the largest of a variant's block differences is held
     /// to the Sidak threshold for the block count at this rate (4 sigma's two-sided rate by default).
