@@ -27,6 +27,7 @@ if(GLINT_SANITIZE)
   target_compile_options(glint_sanitize INTERFACE
     -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_link_options(glint_sanitize INTERFACE -fsanitize=address,undefined)
+  target_compile_definitions(glint_sanitize INTERFACE GLINT_SANITIZED=1)
 endif()
 add_library(glint::sanitize ALIAS glint_sanitize)
 

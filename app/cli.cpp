@@ -101,10 +101,22 @@ int run_render(const RenderOptions& o) {
                            " pixels is too large (at most 2^28 pixels)");
     int threads = o.threads.value_or(ThreadPool::hardware_threads());
 
-    Result<CompiledScene> compiled = compile_scene(*scene);
+    CompileOptions compile_options;
+    compile_options.limits = {o.max_instances, o.max_primitives, o.max_planes, o.max_texture_pixels};
+    Result<CompiledScene> compiled = compile_scene(*scene, compile_options);
     if (!compiled) return usage_error((ends_with(o.scene, ".json") ? "" : "scene '" + o.scene + "': ") + compiled.error());
     for (const std::string& w : compiled->warnings) std::fprintf(stderr, "glint: warning: %s\n", w.c_str());
     if (Status s = check_writable(o.out); !s) return usage_error(s.error());
+    if (o.verbose) {
+        CompiledScene::Memory m = compiled->memory();
+        size_t n = compiled->instances.size();
+        std::fprintf(stderr,
+                     "glint: scene memory %.1f MB: %zu instances %.1f MB (%zu bytes each, with the TLAS %.0f bytes each), TLAS %.1f MB, "
+                     "BLAS %.1f MB for %zu primitives, textures %.1f MB, %zu lights %.1f KB\n",
+                     m.total() * 1e-6, n, m.instances * 1e-6, sizeof(InstancePrim), n ? double(m.instances + m.tlas) / n : 0.0,
+                     m.tlas * 1e-6, m.blas * 1e-6, compiled->primitive_count(), m.textures * 1e-6, compiled->lights.size(),
+                     m.lights * 1e-3);
+    }
 #ifdef GLINT_HAVE_EMBREE
     if (o.accel == "embree") {
         Result<std::shared_ptr<const EmbreeScene>> embree = build_embree_scene(*compiled);

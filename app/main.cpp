@@ -58,6 +58,11 @@ int main(int argc, char** argv) {
     render_cmd->add_option("--sampler", render.sampler, "Random numbers: random (independent, default) or sobol (Owen-scrambled Sobol)");
     render_cmd->add_option("--noise-threshold", render.noise_threshold,
                            "Adaptive sampling: stop sampling pixels whose relative standard error is below this (such as 0.02)");
+    render_cmd->add_option("--max-instances", render.max_instances, "Refuse scenes that place groups more often (default 4194304; about 800 bytes each while compiling)");
+    render_cmd->add_option("--max-primitives", render.max_primitives, "Refuse scenes whose groups hold more objects (default 67108864)");
+    render_cmd->add_option("--max-planes", render.max_planes, "Refuse scenes with more planes after instancing (default 4096)");
+    render_cmd->add_option("--max-texture-pixels", render.max_texture_pixels, "Refuse image textures with more pixels (default 67108864)");
+    render_cmd->add_flag("--verbose", render.verbose, "Also print the scene's memory by part and per instance");
     render_cmd->add_option("--time", render.time, "Render until this many seconds have passed; --spp is then a cap (default none)");
 
     ExportOptions exp;
@@ -127,11 +132,26 @@ int main(int argc, char** argv) {
         return exit_usage;
     }
 
-    if (app.got_subcommand("scenes")) return run_scenes();
-    if (app.got_subcommand(render_cmd)) return run_render(render);
-    if (app.got_subcommand(export_cmd)) return run_export(exp);
-    if (app.got_subcommand(stress_cmd)) return run_stress(stress);
-    if (app.got_subcommand(bench_cmd)) return error_cmd->parsed() ? run_bench_error(error_bench) : run_bench(bench);
+    // No exception leaves a command: whatever escapes (memory exhausted, a library's error) ends in one line
+    // and exit status 2, never in std::terminate.
+    auto guarded = [](auto&& command) -> int {
+        try {
+            return command();
+        } catch (const std::bad_alloc&) {
+            std::fprintf(stderr, "glint: error: out of memory (the scene or image needs more than this machine or its limits allow)\n");
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "glint: error: %s\n", e.what());
+        } catch (...) {
+            std::fprintf(stderr, "glint: error: unexpected failure\n");
+        }
+        return exit_usage;
+    };
+    if (app.got_subcommand("scenes")) return guarded([&] { return run_scenes(); });
+    if (app.got_subcommand(render_cmd)) return guarded([&] { return run_render(render); });
+    if (app.got_subcommand(export_cmd)) return guarded([&] { return run_export(exp); });
+    if (app.got_subcommand(stress_cmd)) return guarded([&] { return run_stress(stress); });
+    if (app.got_subcommand(bench_cmd))
+        return guarded([&] { return error_cmd->parsed() ? run_bench_error(error_bench) : run_bench(bench); });
 
     std::smatch m;
     if (!std::regex_match(view_size, m, std::regex("([0-9]{1,5})x([0-9]{1,5})")) || std::stoi(m[1]) <= 0 || std::stoi(m[2]) <= 0) {
@@ -177,7 +197,7 @@ int main(int argc, char** argv) {
     options.screenshot_dir = screenshot_dir;
     options.exit_after_spp = exit_after_spp;
     options.screenshot = screenshot;
-    return glint::viewer::run_viewer(options);
+    return guarded([&] { return glint::viewer::run_viewer(options); });
 #else
     std::fprintf(stderr, "glint: this build has no viewer (GLFW, ImGui or glad was not found); use `glint render`\n");
     return exit_usage;

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -329,4 +330,118 @@ TEST(Cli, RenderSamplesAdaptivelyOrForATimeAndChecksThoseFlags) {
     expect_usage_error("render --scene cornell-box --out " + out + " --noise-threshold -1", "--noise-threshold", out);
     expect_usage_error("render --scene cornell-box --out " + out + " --time 0", "--time", out);
     expect_usage_error("render --scene cornell-box --out " + out + " --time nan", "--time", out);
+}
+
+namespace {
+
+/// A scene whose group i places group i - 1 twice, `levels` groups deep: 2^(levels - 1) spheres from a few
+/// kilobytes.
+std::string doubling_scene(int levels) {
+    std::string groups = R"({"name": "g0", "objects": [{"type": "sphere", "center": [0,0,0], "radius": 0.5, "material": 0}]})";
+    for (int i = 1; i < levels; ++i)
+        groups += ",\n{\"name\": \"g" + std::to_string(i) + "\", \"instances\": [{\"group\": \"g" + std::to_string(i - 1) +
+                  "\", \"transform\": []}, {\"group\": \"g" + std::to_string(i - 1) + "\", \"transform\": [{\"translate\": [1,0,0]}]}]}";
+    return R"({"camera": {"look_from": [0,0,5], "look_at": [0,0,0], "vfov": 40},
+      "materials": [{"type": "lambertian", "albedo": [0.5,0.5,0.5]}],
+      "groups": [)" + groups + "],\n\"instances\": [{\"group\": \"g" + std::to_string(levels - 1) + "\", \"transform\": []}]}";
+}
+
+#ifdef GLINT_SANITIZED
+constexpr bool address_space_limits_work = false;  // AddressSanitizer reserves terabytes for its shadow memory
+#else
+constexpr bool address_space_limits_work = true;
+#endif
+
+/// Runs glint under a 6 GiB address-space limit (not under AddressSanitizer) and at most 60 s.
+GlintRun run_limited(const std::string& args) {
+    return run_glint(args, address_space_limits_work ? "ulimit -v 6291456; timeout 60" : "timeout 60");
+}
+
+void expect_refused(const std::string& args, const std::string& needle) {
+    auto start = std::chrono::steady_clock::now();
+    GlintRun r = run_limited(args);
+    double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+    EXPECT_EQ(line_count(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << "stderr: " << r.err;
+    EXPECT_EQ(r.err.find("terminate"), std::string::npos) << r.err;
+    EXPECT_LT(seconds, 30.0) << args;  // refused from the description, not after trying
+}
+
+}  // namespace
+
+TEST(Limits, ScenesThatExpandBeyondTheLimitsAreRefusedInOneLineUnderASixGigabyteLimit) {
+    std::string out = temp_path("limits.png");
+    std::remove(out.c_str());
+    std::string bomb = temp_path("doubling27.json");
+    write_file(bomb, doubling_scene(27));  // 2^26 instances from 3.5 KB
+    EXPECT_LT(read_file(bomb).size(), 5000u);
+    expect_refused("render --scene " + bomb + " --width 16 --spp 1 --out " + out,
+                   "group 'g23' expands to 8,388,608 instances; at most 4,194,304 are allowed, see --max-instances");
+    expect_refused("render --scene " + bomb + " --width 16 --spp 1 --max-instances 1000 --out " + out,
+                   "group 'g10' expands to 1,024 instances; at most 1,000 are allowed");
+    // With the limit raised, the same file ends in the same way once memory runs out: one line, not a crash.
+    if (address_space_limits_work)
+        expect_refused("render --scene " + bomb + " --width 16 --spp 1 --max-instances 100000000 --out " + out, "out of memory");
+    EXPECT_FALSE(exists(out));
+
+    std::string cycle = temp_path("cycle.json");
+    write_file(cycle, R"({"camera": {"look_from": [0,0,5], "look_at": [0,0,0], "vfov": 40},
+      "materials": [{"type": "lambertian", "albedo": [0.5,0.5,0.5]}],
+      "groups": [{"name": "a", "instances": [{"group": "b"}]}, {"name": "b", "instances": [{"group": "a"}],
+                  "objects": [{"type": "sphere", "center": [0,0,0], "radius": 1, "material": 0}]}],
+      "instances": [{"group": "a"}]})");
+    expect_refused("render --scene " + cycle + " --out " + out, "instances itself");
+
+    std::string deep = temp_path("deep.json");
+    std::string chain = R"({"name": "d0", "objects": [{"type": "sphere", "center": [0,0,0], "radius": 1, "material": 0}]})";
+    for (int i = 1; i < 200; ++i) chain += ",{\"name\": \"d" + std::to_string(i) + "\", \"instances\": [{\"group\": \"d" + std::to_string(i - 1) + "\"}]}";
+    write_file(deep, R"({"camera": {"look_from": [0,0,5], "look_at": [0,0,0], "vfov": 40},
+      "materials": [{"type": "lambertian", "albedo": [0.5,0.5,0.5]}], "groups": [)" + chain + R"(], "instances": [{"group": "d199"}]})");
+    expect_refused("render --scene " + deep + " --out " + out, "nest deeper than 32 levels");
+
+    // Planes placed many times: every ray would test each of them.
+    std::string planes = R"({"name": "p0", "objects": [{"type": "plane", "point": [0,0,0], "normal": [0,1,0], "material": 0}]})";
+    for (int i = 1; i < 14; ++i)
+        planes += ",{\"name\": \"p" + std::to_string(i) + "\", \"instances\": [{\"group\": \"p" + std::to_string(i - 1) +
+                  "\"}, {\"group\": \"p" + std::to_string(i - 1) + "\", \"transform\": [{\"translate\": [0,1,0]}]}]}";
+    std::string plane_file = temp_path("planes.json");
+    write_file(plane_file, R"({"camera": {"look_from": [0,0,5], "look_at": [0,0,0], "vfov": 40},
+      "materials": [{"type": "lambertian", "albedo": [0.5,0.5,0.5]}], "groups": [)" + planes + R"(], "instances": [{"group": "p13"}]})");
+    expect_refused("render --scene " + plane_file + " --out " + out, "planes; at most 4,096 are allowed");
+
+    // Many objects: refused by --max-primitives (200,000 spheres against a limit of 100,000).
+    std::string many = R"({"camera": {"look_from": [0,0,5], "look_at": [0,0,0], "vfov": 40},
+      "materials": [{"type": "lambertian", "albedo": [0.5,0.5,0.5]}], "objects": [)";
+    for (int i = 0; i < 200000; ++i)
+        many += std::string(i ? "," : "") + "{\"type\":\"sphere\",\"center\":[" + std::to_string(i) + ",0,0],\"radius\":0.4,\"material\":0}";
+    many += "]}";
+    std::string many_file = temp_path("many.json");
+    write_file(many_file, many);
+    expect_refused("render --scene " + many_file + " --max-primitives 100000 --out " + out,
+                   "objects stored to 200,000; at most 100,000 are allowed, see --max-primitives");
+    EXPECT_FALSE(exists(out));
+}
+
+TEST(Limits, HostileTextureAndSceneFilesAreRefusedBeforeTheyAreRead) {
+    std::string out = temp_path("limits-tex.png");
+    std::remove(out.c_str());
+    // A PNG whose header claims 60000 x 60000 pixels, and nothing after it.
+    std::string huge = temp_path("huge.png");
+    const unsigned char header[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 0, 0, 0, 13, 'I', 'H', 'D', 'R',
+                                    0, 0, 0xea, 0x60, 0, 0, 0xea, 0x60, 8, 2, 0, 0, 0, 0, 0, 0, 0};
+    std::ofstream(huge, std::ios::binary).write(reinterpret_cast<const char*>(header), sizeof header);
+    auto textured = [](const std::string& file) {
+        return R"({"camera": {"look_from": [0,0,5], "look_at": [0,0,0], "vfov": 40},
+          "textures": [{"type": "image", "file": ")" + file + R"("}],
+          "materials": [{"type": "lambertian", "texture": 0}],
+          "objects": [{"type": "sphere", "center": [0,0,0], "radius": 1, "material": 0}]})";
+    };
+    std::string huge_scene = temp_path("huge-texture.json"), zero_scene = temp_path("zero-texture.json");
+    write_file(huge_scene, textured(huge));
+    write_file(zero_scene, textured("/dev/zero"));
+    expect_refused("render --scene " + huge_scene + " --out " + out, "image of 60000x60000 pixels; at most 67108864 pixels are allowed");
+    expect_refused("render --scene " + zero_scene + " --out " + out, "/dev/zero: not a regular file");
+    expect_refused("render --scene /dev/zero --out " + out, "/dev/zero: not a regular file, so not a scene file");
+    EXPECT_FALSE(exists(out));
 }

@@ -109,7 +109,9 @@ TEST(Robustness, SpawnedRaysNeverReHitTheSurfaceTheyLeave) {
             Vec3 world_center, motion;
             float size;
             Scene s = random_primitive_scene(kind, rng, &world_center, &size, &motion);
-            Result<CompiledScene> compiled = compile_scene(s, CompileOptions{recentre});
+            CompileOptions options;
+            options.recentre = recentre;
+            Result<CompiledScene> compiled = compile_scene(s, options);
             ASSERT_TRUE(compiled.ok()) << compiled.error();
             const CompiledScene& c = *compiled;
             Vec3 center = to_float(DVec3(world_center) - c.render_origin);

@@ -2,10 +2,21 @@
 
 #include "math/rng.h"
 
+#include <functional>
 #include <map>
 
 namespace glint {
 namespace {
+
+/// 33554432 as "33,554,432".
+std::string with_thousands(uint64_t n) {
+    std::string digits = std::to_string(n), out;
+    for (size_t i = 0; i < digits.size(); ++i) {
+        if (i > 0 && (digits.size() - i) % 3 == 0) out += ',';
+        out += digits[i];
+    }
+    return out;
+}
 
 /// The books' constant medium: a free-flight distance -ln(1 - U) / density from where the ray enters the
 /// boundary (or from t_min when it starts inside), a hit when that falls before the exit. U is hashed from
@@ -488,6 +499,19 @@ void CompiledScene::set_object_density(uint32_t group, uint32_t object, float de
     }
 }
 
+CompiledScene::Memory CompiledScene::memory() const {
+    Memory m;
+    m.instances = instances.capacity() * sizeof(InstancePrim);
+    m.tlas = tlas.nodes.capacity() * sizeof(WideNode) + tlas_blocks.capacity() * sizeof(ItemBlock);
+    for (const Blas& b : blases)
+        m.blas += b.bvh_bytes() + b.prims.capacity() * sizeof(Primitive) + b.prim_object.capacity() * sizeof(uint32_t) +
+                  b.spheres.capacity() * sizeof(Sphere) + b.quads.capacity() * sizeof(QuadPrim) + b.boxes.capacity() * sizeof(Aabb);
+    for (const Image& i : images) m.textures += i.texels.capacity() * sizeof(Color);
+    for (const PerlinTable& p : perlin_tables) m.textures += sizeof(p);
+    m.lights = lights.size() * sizeof(Light);
+    return m;
+}
+
 size_t CompiledScene::primitive_count() const {
     size_t n = planes.size();
     for (const InstancePrim& inst : instances) n += blases[inst.blas].prims.size();
@@ -583,6 +607,7 @@ public:
         m_out.background = s.background;
         if (s.background.kind == Background::Kind::solid && !(finite(s.background.color) && min_component(s.background.color) >= 0.0f))
             return Error{"background: colour must be finite and non-negative"};
+        if (!check_expansion()) return Error{m_error};
         m_visiting.assign(s.groups.size(), false);
         if (!collect(0, DTransform{}, 0)) return Error{m_error};
         place_everything();
@@ -616,6 +641,56 @@ private:
     bool fail(std::string message) {
         m_error = std::move(message);
         return false;
+    }
+
+    /// What the description expands to, counted per group (each once, saturating) before any placement is
+    /// made: instances, planes after instancing, and the objects stored. Refuses, naming the first group
+    /// beyond a limit, anything beyond m_options.limits; also cycles and nesting beyond 32 levels.
+    bool check_expansion() {
+        const Scene& s = m_scene;
+        const ResourceLimits& lim = m_options.limits;
+        struct Count {
+            uint64_t instances = 0, planes = 0;
+        };
+        enum : uint8_t { unseen, visiting, done };
+        std::vector<uint8_t> state(s.groups.size(), unseen);
+        std::vector<Count> count(s.groups.size());
+        auto add = [](uint64_t a, uint64_t b) { return std::min(uint64_t{1} << 62, a + b); };
+        uint64_t stored = 0;
+        std::function<bool(uint32_t, int)> visit = [&](uint32_t g, int depth) -> bool {
+            const Group& group = s.groups[g];
+            std::string where = "group '" + group.name + "'";
+            if (state[g] == visiting) return fail(where + " instances itself");
+            if (state[g] == done) return true;
+            if (depth > 32) return fail(where + ": instances nest deeper than 32 levels");
+            state[g] = visiting;
+            Count c;
+            uint64_t planes_here = 0;
+            for (const Object& o : group.objects) planes_here += std::holds_alternative<PlaneShape>(o.shape);
+            c.planes = planes_here;
+            c.instances = group.objects.empty() ? 0 : 1;
+            stored += group.objects.size() - planes_here;
+            for (size_t i = 0; i < group.instances.size(); ++i) {
+                uint32_t child = group.instances[i].group;
+                if (child >= s.groups.size()) return fail(where + " instance " + std::to_string(i) + ": group index out of range");
+                if (!visit(child, depth + 1)) return false;
+                c.instances = add(c.instances, count[child].instances);
+                c.planes = add(c.planes, count[child].planes);
+            }
+            if (c.instances > lim.max_instances)
+                return fail(where + " expands to " + with_thousands(c.instances) + " instances; at most " +
+                            with_thousands(lim.max_instances) + " are allowed, see --max-instances");
+            if (c.planes > lim.max_planes)
+                return fail(where + " expands to " + with_thousands(c.planes) + " planes; at most " + with_thousands(lim.max_planes) +
+                            " are allowed (every ray tests each plane), see --max-planes");
+            if (stored > lim.max_primitives)
+                return fail(where + " brings the objects stored to " + with_thousands(stored) + "; at most " +
+                            with_thousands(lim.max_primitives) + " are allowed, see --max-primitives");
+            count[g] = c;
+            state[g] = done;
+            return true;
+        };
+        return visit(0, 0);
     }
 
     bool check_camera() {
@@ -655,7 +730,9 @@ private:
                 case TextureType::image: {
                     auto it = image_of_path.find(desc.image_path);
                     if (it == image_of_path.end()) {
-                        Result<Image> image = load_image(desc.image_path);
+                        bool refused = false;
+                        Result<Image> image = load_image(desc.image_path, m_options.limits.max_texture_pixels, &refused);
+                        if (!image && refused) return fail(where + ": " + image.error());
                         if (!image) {
                             m_out.warnings.push_back(where + ": " + image.error() + "; using a magenta checker instead");
                             m_out.images.push_back(make_missing_texture_image());

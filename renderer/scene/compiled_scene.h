@@ -209,16 +209,33 @@ public:
     void set_object_density(uint32_t group, uint32_t object, float density);
     /// Total number of primitives over all instances and planes.
     size_t primitive_count() const;
+    /// Bytes held, by part, for `glint render --verbose`.
+    struct Memory {
+        size_t instances = 0, tlas = 0, blas = 0, textures = 0, lights = 0;
+        size_t total() const { return instances + tlas + blas + textures + lights; }
+    };
+    Memory memory() const;
 };
 
 /// Validates a scene description and builds its render-side form. Fails with a message naming the object
 /// and the problem (bad index, non-finite or degenerate shape, medium with an open boundary, ...). A texture
 /// file that cannot be read is not an error: it is replaced by a magenta checker and a warning.
+/// What a scene may expand to, checked from its description before anything large is allocated, so that
+/// a small file cannot ask for more than a machine has (groups that place each other twice, 26 levels
+/// deep, make 2^26 instances out of 3 KB).
+struct ResourceLimits {
+    uint64_t max_instances = uint64_t{1} << 22;  ///< placements of groups (about 800 bytes each at the peak of compiling)
+    uint64_t max_primitives = uint64_t{1} << 26;  ///< bounded objects stored, each group once
+    uint64_t max_planes = 4096;  ///< planes after instancing: every ray tests each of them
+    uint64_t max_texture_pixels = default_max_texture_pixels;  ///< per image file
+};
+
 struct CompileOptions {
     /// Move far-away content near the origin of render space (render_origin, group origins). Off, render
     /// space is world space and every group keeps its own coordinates: for tests of the intersection code
     /// at large coordinates.
     bool recentre = true;
+    ResourceLimits limits;
 };
 Result<CompiledScene> compile_scene(const Scene& scene, const CompileOptions& options = {});
 

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
@@ -554,6 +555,17 @@ Result<Scene> parse_scene_json(const std::string& text, const std::string& sourc
 }
 
 Result<Scene> load_scene_json(const std::string& path) {
+    // Only a regular file of bounded size: a device (/dev/zero) or a pipe would be read without end, and
+    // parsing takes about ten times a file's size in memory.
+    std::error_code ec;
+    std::filesystem::file_status status = std::filesystem::status(path, ec);
+    if (!ec && std::filesystem::exists(status)) {
+        if (!std::filesystem::is_regular_file(status)) return Error{path + ": not a regular file, so not a scene file"};
+        uintmax_t size = std::filesystem::file_size(path, ec);
+        if (!ec && size > max_scene_file_bytes)
+            return Error{path + ": scene file of " + std::to_string(size) + " bytes; at most " + std::to_string(max_scene_file_bytes) +
+                         " are read (instance groups describe big scenes in little space)"};
+    }
     std::ifstream in(path, std::ios::binary);
     if (!in) return Error{path + ": cannot open scene file"};
     std::stringstream buffer;

@@ -5,9 +5,13 @@
 #include "scene/scene.h"
 #include "util/result.h"
 
+#include <cstdint>
 #include <string>
 
 namespace glint {
+
+/// The largest scene file load_scene_json() reads (256 MiB).
+inline constexpr uint64_t max_scene_file_bytes = uint64_t{1} << 28;
 
 /// Parses a scene file. Errors name the file and either the line and column (malformed JSON) or the JSON
 /// path of the offending value (unknown type or reference, missing or mistyped field). Relative image paths
