@@ -397,6 +397,41 @@ TEST(NextEventEstimation, ConvergesToTheBooksEstimatorsImageOnTheLitScenes) {
     }
 }
 
+TEST(NextEventEstimation, RussianRouletteKeepsTheMeanOfLongPaths) {
+    // The nee path loop with Russian roulette after three segments and without it, on camera paths of
+    // cornell-box at depth 50 (brightened walls, so that long paths carry much of the light; the lamp
+    // one-sided): the means agree
+    // within 4 standard errors (a survival weight of 1 / sqrt(p) for 1 / p is 24 standard errors off).
+    Scene s = *make_builtin_scene("cornell-box");
+    for (MaterialDesc& m : s.materials) {
+        if (m.params.type == MaterialType::lambertian) s.textures[m.params.texture].params.color *= 1.3f;
+        m.params.two_sided = false;  // no light into the gap above the lamp, whose rare paths are fireflies
+    }
+    CompiledScene c = compile_ok(s);
+    Camera cam = make_camera(s.camera, 32, 32, c.render_origin);
+    auto mean_of = [&](int roulette_after, uint64_t seed) {
+        double sum = 0, sum2 = 0;
+        constexpr int n = 200000;
+        for (int i = 0; i < n; ++i) {
+            PathSampler sampler(SamplerKind::random, seed, static_cast<uint64_t>(i % 1024), static_cast<uint64_t>(i / 1024));
+            // The lower half of the picture: the lamp itself, seen directly, would only add noise.
+            Vec2 film = Vec2(float(i % 32), float(16 + (i / 32) % 16)) + sampler.get2d();
+            Ray ray = generate_ray(cam, film, sampler.get2d(), 0.0f);
+            auto intersect = [&](const Ray& r, Hit* hit) { return c.intersect(r, 0.0f, infinity, hit); };
+            Color l = trace_path_nee_with<kernel_feature::all>(c, intersect, ray, 50, sampler, nullptr, roulette_after);
+            double x = luminance(l);
+            sum += x, sum2 += x * x;
+        }
+        double mean = sum / n;
+        return std::pair{mean, std::sqrt((sum2 / n - mean * mean) / (n - 1))};
+    };
+    auto [with, se_with] = mean_of(3, 1);
+    auto [without, se_without] = mean_of(1 << 20, 2);
+    double se = std::hypot(se_with, se_without);
+    EXPECT_LT(std::fabs(with - without), 4.0 * se) << with << " against " << without << " (se " << se << ")";
+    EXPECT_LT(se, 0.01 * without) << "too few samples to tell";
+}
+
 TEST(NextEventEstimation, IsLessNoisyThanTheBooksEstimatorAtEqualSamples) {
     RenderState books = render_builtin("cornell-box", 24, 64, Integrator::books, SamplerKind::random, 1);
     RenderState nee = render_builtin("cornell-box", 24, 64, Integrator::nee, SamplerKind::random, 1);

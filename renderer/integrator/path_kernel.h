@@ -95,15 +95,15 @@ Color material_value(const CompiledScene& scene, const TextureResources& resourc
 /// for the kernel_feature bits K, which include emission (without lights it is the books' loop). Paths
 /// hold the books' depth limit: a light sampled at the vertex after segment d is segment d + 1, counted
 /// while d + 1 <= max_depth, so that both estimators sum the same paths.
+/// `roulette_after`: segments after which Russian roulette decides whether a path goes on (tests turn it
+/// off to compare).
 template <uint32_t K, class Intersect>
 Color trace_path_nee_with(const CompiledScene& scene, Intersect&& intersect, Ray ray, int max_depth,
-                          PathSampler& sampler, PathStats* stats) {
+                          PathSampler& sampler, PathStats* stats, int roulette_after = 3) {
     constexpr bool textures = (K & kernel_feature::textures) != 0;
     // Nothing to sample (no lights, or emission only from planes): the books' loop, exactly, as the kernels
     // compiled without emission run it.
     if (scene.lights.empty()) return trace_path_with<K>(scene, intersect, ray, max_depth, sampler, stats);
-    // Survival by Russian roulette is decided for segments past this many.
-    constexpr int roulette_after = 3;
     Color radiance(0.0f), throughput(1.0f);
     TextureResources resources = scene.texture_resources();
     const LightSet& lights = scene.lights;
