@@ -400,6 +400,19 @@ std::string seconds_text(double s) {
 
 }  // namespace
 
+namespace {
+/// "nee sobol", or "nee sobol adaptive 0.02".
+std::string config_name(const ErrorConfig& c) {
+    std::string name = std::string(integrator_names[int(c.integrator)]) + " " + sampler_names[int(c.sampler)];
+    if (c.noise_threshold > 0.0f) {
+        char b[32];
+        std::snprintf(b, sizeof b, " adaptive %g", c.noise_threshold);
+        name += b;
+    }
+    return name;
+}
+}  // namespace
+
 int run_bench_error(const ErrorBenchCliOptions& o) {
     std::vector<ErrorConfig> configs;
     for (const std::string& i : o.integrators) {
@@ -409,8 +422,11 @@ int run_bench_error(const ErrorBenchCliOptions& o) {
             SamplerKind sampler;
             if (!parse_sampler(sm, &sampler)) return usage_error("--sampler: expected random or sobol, got '" + sm + "'");
             configs.push_back({integrator, sampler});
+            if (o.noise_threshold) configs.push_back({integrator, sampler, static_cast<float>(*o.noise_threshold)});
         }
     }
+    if (o.noise_threshold && !(*o.noise_threshold > 0.0 && *o.noise_threshold < 1e3))
+        return usage_error("--noise-threshold: expected a positive relative error such as 0.02");
     if (configs.empty()) return usage_error("--integrator and --sampler: nothing to measure");
     if (o.max_spp && o.seconds) return usage_error("--max-spp and --seconds: give one or the other");
     if (o.max_spp && (*o.max_spp < 1 || *o.max_spp > (1 << 20))) return usage_error("--max-spp: expected 1..1048576, got " + std::to_string(*o.max_spp));
@@ -498,29 +514,28 @@ int run_bench_error(const ErrorBenchCliOptions& o) {
     options.seeds = o.seeds;
     std::printf("%s %dx%d, depth %d, %d threads, %d seeds a level; seconds are CPU seconds (all threads)\n", o.scene.c_str(),
                 base.width, base.height, base.max_depth, pool.thread_count(), o.seeds);
-    std::printf("%-10s %-8s %7s %10s %12s %12s %12s\n", "integrator", "sampler", "spp", "seconds", "mse", "rmse", "relmse");
+    std::printf("%-30s %7s %9s %10s %12s %12s %12s\n", "configuration", "spp", "mean spp", "seconds", "mse", "rmse", "relmse");
     std::vector<ErrorRow> rows = run_error_bench(pool, *compiled, camera, base, reference, options, [](const ErrorRow& r) {
-        std::printf("%-10s %-8s %7d %10.4f %12.5g %12.5g %12.5g\n", integrator_names[int(r.config.integrator)],
-                    sampler_names[int(r.config.sampler)], r.spp, r.seconds, r.mse, r.rmse, r.relmse);
+        std::printf("%-30s %7d %9.1f %10.4f %12.5g %12.5g %12.5g\n", config_name(r.config).c_str(), r.spp, r.mean_spp, r.seconds,
+                    r.mse, r.rmse, r.relmse);
         std::fflush(stdout);
     });
 
     // Per configuration: slopes, and the time and samples to reach relMSE 0.01.
-    std::printf("\n%-10s %-8s %14s %14s %20s %18s\n", "integrator", "sampler", "slope mse/spp", "slope mse/s", "time to relmse 0.01",
+    std::printf("\n%-30s %14s %14s %20s %18s\n", "configuration", "slope mse/spp", "slope mse/s", "time to relmse 0.01",
                 "spp to relmse 0.01");
     double books_time = std::numeric_limits<double>::quiet_NaN();
     std::vector<std::pair<std::string, double>> times;
     for (const ErrorConfig& c : configs) {
         std::vector<double> spp, sec, mse, rel;
         for (const ErrorRow& r : rows)
-            if (r.config.integrator == c.integrator && r.config.sampler == c.sampler)
-                spp.push_back(r.spp), sec.push_back(r.seconds), mse.push_back(r.mse), rel.push_back(r.relmse);
+            if (r.config.integrator == c.integrator && r.config.sampler == c.sampler && r.config.noise_threshold == c.noise_threshold)
+                spp.push_back(r.mean_spp), sec.push_back(r.seconds), mse.push_back(r.mse), rel.push_back(r.relmse);
         double t = log_log_crossing(sec, rel, 0.01), n = log_log_crossing(spp, rel, 0.01);
-        std::string name = std::string(integrator_names[int(c.integrator)]) + " " + sampler_names[int(c.sampler)];
-        std::printf("%-10s %-8s %14.3f %14.3f %20s %18s\n", integrator_names[int(c.integrator)], sampler_names[int(c.sampler)],
-                    log_log_slope(spp, mse), log_log_slope(sec, mse), seconds_text(t).c_str(),
-                    std::isfinite(n) ? std::to_string(static_cast<long long>(std::lround(n))).c_str() : "not reached");
-        if (c.integrator == Integrator::books && c.sampler == SamplerKind::random) books_time = t;
+        std::string name = config_name(c);
+        std::printf("%-30s %14.3f %14.3f %20s %18s\n", name.c_str(), log_log_slope(spp, mse), log_log_slope(sec, mse),
+                    seconds_text(t).c_str(), std::isfinite(n) ? std::to_string(static_cast<long long>(std::lround(n))).c_str() : "not reached");
+        if (c.integrator == Integrator::books && c.sampler == SamplerKind::random && c.noise_threshold == 0.0f) books_time = t;
         times.push_back({name, t});
     }
     if (std::isfinite(books_time))
@@ -529,11 +544,12 @@ int run_bench_error(const ErrorBenchCliOptions& o) {
 
     std::string csv = o.csv.empty() && !o.plot.empty() ? o.plot.substr(0, o.plot.size() - 4) + ".csv" : o.csv;
     if (!csv.empty()) {
-        std::string text = "integrator,sampler,spp,seconds,wall_seconds,mse,rmse,relmse,seeds\n";
+        std::string text = "integrator,sampler,noise_threshold,spp,mean_spp,seconds,wall_seconds,mse,rmse,relmse,seeds\n";
         char line[256];
         for (const ErrorRow& r : rows) {
-            std::snprintf(line, sizeof line, "%s,%s,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%d\n", integrator_names[int(r.config.integrator)],
-                          sampler_names[int(r.config.sampler)], r.spp, r.seconds, r.wall_seconds, r.mse, r.rmse, r.relmse, r.seeds);
+            std::snprintf(line, sizeof line, "%s,%s,%g,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d\n", integrator_names[int(r.config.integrator)],
+                          sampler_names[int(r.config.sampler)], r.config.noise_threshold, r.spp, r.mean_spp, r.seconds, r.wall_seconds,
+                          r.mse, r.rmse, r.relmse, r.seeds);
             text += line;
         }
         if (Status st = write_file_atomic(csv, std::vector<uint8_t>(text.begin(), text.end())); !st) {

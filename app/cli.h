@@ -69,6 +69,7 @@ struct ErrorBenchCliOptions {
     std::optional<int> depth, threads, reference_spp;
     std::string csv, plot;
     std::string cache_dir;  ///< empty: $XDG_CACHE_HOME/glint, else ~/.cache/glint
+    std::optional<double> noise_threshold;  ///< also each configuration with adaptive sampling at this threshold
 };
 
 int run_scenes();

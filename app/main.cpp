@@ -118,7 +118,9 @@ int main(int argc, char** argv) {
     error_cmd->add_option("--threads", error_bench.threads, "Render threads (default: all hardware threads)");
     error_cmd->add_option("--reference-spp", error_bench.reference_spp, "Samples of the rendered reference (default: 16 x the last level, at least 4096)");
     error_cmd->add_option("--cache-dir", error_bench.cache_dir, "Where rendered references are kept (default $XDG_CACHE_HOME/glint or ~/.cache/glint)");
-    error_cmd->add_option("--csv", error_bench.csv, "Write the rows here: integrator, sampler, spp, seconds, wall_seconds, mse, rmse, relmse, seeds");
+    error_cmd->add_option("--noise-threshold", error_bench.noise_threshold,
+                          "Also run each configuration with adaptive sampling at this threshold (the level's spp a cap)");
+    error_cmd->add_option("--csv", error_bench.csv, "Write the rows here: integrator, sampler, noise_threshold, spp, mean_spp, seconds, wall_seconds, mse, rmse, relmse, seeds");
     error_cmd->add_option("--plot", error_bench.plot, "Draw error against time and samples to this .png (python3-matplotlib)");
 
     try {

@@ -37,9 +37,13 @@ def main():
     with open(a.rows, newline="") as f:
         for r in csv.DictReader(f):
             key = f"{r['integrator']} {r['sampler']}"
+            threshold = float(r.get("noise_threshold") or 0)
+            if threshold > 0:
+                key += f" adaptive {threshold:g}"
             s = series.setdefault(key, {"spp": [], "seconds": [], "mse": [], "relmse": []})
-            for k in s:
+            for k in ("seconds", "mse", "relmse"):
                 s[k].append(float(r[k]))
+            s["spp"].append(float(r.get("mean_spp") or r["spp"]))
     if not series:
         raise SystemExit(f"plot_error.py: {a.rows} has no rows")
     fig, (ax_t, ax_n) = plt.subplots(1, 2, figsize=(12, 5))
@@ -48,7 +52,7 @@ def main():
         ax_t.loglog(s["seconds"], y, "o-", label=f"{key} (slope {slope(s['seconds'], y):.2f})")
         ax_n.loglog(s["spp"], y, "o-", label=f"{key} (slope {slope(s['spp'], y):.2f})")
     label = "relMSE (epsilon 0.01)" if a.metric == "relmse" else "MSE"
-    for ax, xl in ((ax_t, "CPU seconds"), (ax_n, "samples per pixel")):
+    for ax, xl in ((ax_t, "CPU seconds"), (ax_n, "samples per pixel (mean)")):
         ax.set_xlabel(xl)
         ax.set_ylabel(label)
         ax.grid(True, which="both", alpha=0.3)

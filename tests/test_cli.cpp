@@ -288,8 +288,8 @@ TEST(Cli, BenchErrorWritesRowsForEveryConfigurationAndChecksItsInput) {
     EXPECT_NE(r.out.find("reference: rendering 16x16 at 64 spp"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("slope mse/spp"), std::string::npos) << r.out;
     std::string text = read_file(csv);
-    EXPECT_EQ(text.rfind("integrator,sampler,spp,seconds,wall_seconds,mse,rmse,relmse,seeds\n", 0), 0u) << text;
-    for (const char* row : {"books,random,1,", "books,random,4,", "books,sobol,2,", "nee,random,4,", "nee,sobol,1,"})
+    EXPECT_EQ(text.rfind("integrator,sampler,noise_threshold,spp,mean_spp,seconds,wall_seconds,mse,rmse,relmse,seeds\n", 0), 0u) << text;
+    for (const char* row : {"books,random,0,1,1,", "books,random,0,4,4,", "books,sobol,0,2,2,", "nee,random,0,4,4,", "nee,sobol,0,1,1,"})
         EXPECT_NE(text.find(row), std::string::npos) << row << " in " << text;
     EXPECT_EQ(line_count(text), 1 + 4 * 3);
     // The reference is cached under a name that says how it was made, and found again.
@@ -299,6 +299,16 @@ TEST(Cli, BenchErrorWritesRowsForEveryConfigurationAndChecksItsInput) {
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_NE(r.out.find("(cached)"), std::string::npos) << r.out;
     EXPECT_EQ(line_count(read_file(csv)), 1 + 2);
+    // With --noise-threshold, each configuration also runs adaptively: from 16 spp on, fewer samples on average.
+    r = run_glint("bench error --scene cornell-box --width 16 --max-spp 64 --seeds 1 --reference-spp 64 --integrator nee "
+                  "--sampler random --noise-threshold 0.3 --cache-dir " + cache + " --csv " + csv);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("nee random adaptive 0.3"), std::string::npos) << r.out;
+    text = read_file(csv);
+    EXPECT_EQ(line_count(text), 1 + 7 + 7);
+    size_t at = text.find("nee,random,0.3,64,");
+    ASSERT_NE(at, std::string::npos) << text;
+    EXPECT_LT(std::stod(text.substr(at + std::string("nee,random,0.3,64,").size())), 64.0) << text;
 
     std::string out = temp_path("error-bad.csv");
     std::string base = "bench error --scene cornell-box --width 16 --csv " + out + " ";
@@ -309,6 +319,7 @@ TEST(Cli, BenchErrorWritesRowsForEveryConfigurationAndChecksItsInput) {
     expect_usage_error(base + "--max-spp 4 --seconds 1", "one or the other", out);
     expect_usage_error(base + "--reference " + temp_path("no-such-ref.pfm"), "no-such-ref.pfm", out);
     expect_usage_error(base + "--plot " + temp_path("p.jpg"), "--plot", out);
+    expect_usage_error(base + "--noise-threshold 0", "--noise-threshold", out);
     expect_usage_error("bench error --scene nosuch --csv " + out, "unknown scene 'nosuch'", out);
 }
 

@@ -29,10 +29,11 @@ std::vector<ErrorRow> run_error_bench(ThreadPool& pool, const CompiledScene& sce
         RenderSettings settings = base;
         settings.integrator = config.integrator;
         settings.sampler = config.sampler;
+        settings.noise_threshold = config.noise_threshold;
         // Per level: sums over seeds. With a time budget, each seed's levels go on while it is under budget,
         // and a level is reported for the seeds that reached it.
         struct Level {
-            double cpu = 0, wall = 0, mse = 0, relmse = 0;
+            double cpu = 0, wall = 0, mse = 0, relmse = 0, samples = 0;
             int seeds = 0;
         };
         std::vector<Level> levels;
@@ -45,12 +46,15 @@ std::vector<ErrorRow> run_error_bench(ThreadPool& pool, const CompiledScene& sce
                 double cpu0 = process_cpu_seconds();
                 auto wall0 = std::chrono::steady_clock::now();
                 render_pass(pool, scene, camera, settings, state, spp - state.samples);
+                if (config.noise_threshold > 0.0f) update_converged(state, config.noise_threshold);
                 cpu += process_cpu_seconds() - cpu0;
                 wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
                 ImageError e = image_error(state.film.linear_rgb(), reference);
                 if (levels.size() <= static_cast<size_t>(level)) levels.resize(static_cast<size_t>(level) + 1);
                 Level& l = levels[static_cast<size_t>(level)];
                 l.cpu += cpu, l.wall += wall, l.mse += e.mse, l.relmse += e.relmse, ++l.seeds;
+                l.samples += static_cast<double>(state.film.total_samples() + state.film.dropped_samples()) /
+                             (static_cast<double>(settings.width) * settings.height);
                 if (options.max_seconds > 0 && (cpu >= options.max_seconds || spp >= (1 << 24))) break;
             }
         }
@@ -66,6 +70,7 @@ std::vector<ErrorRow> run_error_bench(ThreadPool& pool, const CompiledScene& sce
             row.rmse = std::sqrt(row.mse);
             row.relmse = l.relmse / l.seeds;
             row.seeds = l.seeds;
+            row.mean_spp = l.samples / l.seeds;
             rows.push_back(row);
             if (report) report(row);
         }

@@ -22,6 +22,9 @@ ImageError image_error(const std::vector<float>& image, const std::vector<float>
 struct ErrorConfig {
     Integrator integrator = Integrator::nee;
     SamplerKind sampler = SamplerKind::random;
+    /// Above 0: adaptive sampling at this threshold (update_converged after each level from 16 spp on, the
+    /// schedule glint render uses); a level's spp is then the cap.
+    float noise_threshold = 0.0f;
 };
 
 /// One configuration at one sample count, averaged over seeds.
@@ -32,6 +35,7 @@ struct ErrorRow {
     double wall_seconds = 0;
     double mse = 0, rmse = 0, relmse = 0;  ///< means over seeds (rmse: root of the mean mse)
     int seeds = 0;
+    double mean_spp = 0;  ///< samples taken per pixel on average (below spp when adaptive)
 };
 
 struct ErrorBenchOptions {
