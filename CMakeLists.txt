@@ -9,7 +9,9 @@ endif()
 option(GLINT_BUILD_APP "Build the glint executable" ON)
 option(GLINT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GLINT_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
-option(GLINT_SANITIZE "Build Glint's own code with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+set(GLINT_SANITIZE OFF CACHE STRING
+  "Sanitizers for Glint's own code: OFF, ON or address (AddressSanitizer and UndefinedBehaviorSanitizer), thread (ThreadSanitizer)")
+set_property(CACHE GLINT_SANITIZE PROPERTY STRINGS OFF ON address thread)
 option(GLINT_PORTABLE "Build for any x86-64 machine instead of the one building (-march=native)" OFF)
 option(GLINT_EMBREE "Build the Embree backend (--accel embree) when libembree-dev is found" ON)
 
@@ -21,9 +23,14 @@ target_compile_options(glint_warnings INTERFACE
   $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wimplicit-fallthrough>)
 add_library(glint::warnings ALIAS glint_warnings)
 
-# Sanitizers, applied to Glint's own targets (renderer, app, tests) when GLINT_SANITIZE is on.
+# Sanitizers, applied to Glint's own targets (renderer, app, tests) when GLINT_SANITIZE is set.
+# GLINT_SANITIZED tells tests that the sanitizer's shadow memory needs more address space than any ulimit.
 add_library(glint_sanitize INTERFACE)
-if(GLINT_SANITIZE)
+if(GLINT_SANITIZE STREQUAL "thread")
+  target_compile_options(glint_sanitize INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
+  target_link_options(glint_sanitize INTERFACE -fsanitize=thread)
+  target_compile_definitions(glint_sanitize INTERFACE GLINT_SANITIZED=1 GLINT_TSAN=1)
+elseif(GLINT_SANITIZE)
   target_compile_options(glint_sanitize INTERFACE
     -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_link_options(glint_sanitize INTERFACE -fsanitize=address,undefined)

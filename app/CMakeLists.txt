@@ -19,10 +19,11 @@ target_compile_features(glint PRIVATE cxx_std_20)
 target_link_libraries(glint PRIVATE glint::renderer glint::cli11 glint::warnings glint::sanitize)
 set_target_properties(glint PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 # `glint bench error --plot` runs scripts/plot_error.py from the source tree.
-target_compile_definitions(glint PRIVATE GLINT_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
+target_compile_definitions(glint PRIVATE GLINT_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts" GLINT_VERSION="${PROJECT_VERSION}")
 
 if(GLINT_HAVE_VIEWER_DEPS)
   target_sources(glint PRIVATE viewer/viewer.cpp)
   target_link_libraries(glint PRIVATE glint::viewer_core glint::glad glint::imgui glint::glfw)
   target_compile_definitions(glint PRIVATE GLINT_HAVE_VIEWER=1)
+  target_include_directories(glint PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 endif()

@@ -1,5 +1,7 @@
 #include "cli.h"
 
+#include "provenance.h"
+
 #include "accel/embree_scene.h"
 #include "film/image_io.h"
 #include "render/bench.h"
@@ -73,16 +75,21 @@ int run_render(const RenderOptions& o) {
     if (o.accel != "bvh" && o.accel != "embree") return usage_error("--accel: expected bvh or embree, got '" + o.accel + "'");
     if (o.accel == "embree" && !embree_available())
         return usage_error("--accel embree: this build has no Embree backend (install libembree-dev and configure with GLINT_EMBREE=ON)");
-    Integrator integrator;
-    if (!parse_integrator(o.integrator, &integrator)) return usage_error("--integrator: expected books or nee, got '" + o.integrator + "'");
-    SamplerKind sampler;
-    if (!parse_sampler(o.sampler, &sampler)) return usage_error("--sampler: expected random or sobol, got '" + o.sampler + "'");
+    Integrator integrator = Integrator::nee;
+    if (o.integrator && !parse_integrator(*o.integrator, &integrator))
+        return usage_error("--integrator: expected books or nee, got '" + *o.integrator + "'");
+    SamplerKind sampler = SamplerKind::random;
+    if (o.sampler && !parse_sampler(*o.sampler, &sampler))
+        return usage_error("--sampler: expected random or sobol, got '" + *o.sampler + "'");
     if (o.noise_threshold && !(*o.noise_threshold > 0.0 && *o.noise_threshold < 1e3))
         return usage_error("--noise-threshold: expected a positive relative error such as 0.02, got " + std::to_string(*o.noise_threshold));
     if (o.time && !(*o.time > 0.0 && *o.time < 1e7)) return usage_error("--time: expected a positive number of seconds, got " + std::to_string(*o.time));
     Result<Scene> scene = load_scene_source(o.scene);
     if (!scene) return usage_error(scene.error());
     const RenderDefaults& d = scene->defaults;
+    // What the scene file says (a scene saved from the viewer), unless the command line says otherwise.
+    if (!o.integrator && !d.integrator.empty()) parse_integrator(d.integrator, &integrator);
+    if (!o.sampler && !d.sampler.empty()) parse_sampler(d.sampler, &sampler);
 
     RenderSettings settings;
     double aspect = static_cast<double>(d.width) / d.height;
@@ -91,7 +98,7 @@ int run_render(const RenderOptions& o) {
     // With a time budget and no sample count, the budget alone ends the render.
     settings.samples_per_pixel = o.spp.value_or(o.time ? (1 << 24) : d.samples_per_pixel);
     settings.max_depth = o.depth.value_or(d.max_depth);
-    settings.seed = o.seed;
+    settings.seed = o.seed.value_or(d.seed);
     settings.generic_kernel = o.generic;
     settings.noise_threshold = static_cast<float>(o.noise_threshold.value_or(0.0));
     settings.integrator = integrator;
@@ -164,7 +171,8 @@ int run_render(const RenderOptions& o) {
     bar.finish();
 
     Status saved = *format == ImageFormat::png
-                       ? save_png(o.out, settings.width, settings.height, resolve_display(state))
+                       ? save_png(o.out, settings.width, settings.height, resolve_display(state),
+                                  image_provenance(o.scene, settings, state.samples))
                        : save_pfm(o.out, settings.width, settings.height, state.film.linear_rgb());
     if (!saved) {
         std::fprintf(stderr, "glint: error: %s\n", saved.error().c_str());
@@ -180,7 +188,7 @@ int run_render(const RenderOptions& o) {
         std::fprintf(stderr, "glint: %d spp in the time given; mean relative error %.4f\n", state.samples, state.film.mean_relative_error());
     std::fprintf(stderr, "glint: %s %dx%d, %d spp, depth %d, %d threads, %s, %s, %s: %.3f s, %llu samples, %.0f samples/s",
                  o.out.c_str(), settings.width, settings.height, state.samples, settings.max_depth, threads,
-                 o.accel == "embree" ? "Embree" : "built-in BVH", o.integrator.c_str(), o.sampler.c_str(),
+                 o.accel == "embree" ? "Embree" : "built-in BVH", integrator_names[int(integrator)], sampler_names[int(sampler)],
                  seconds, static_cast<unsigned long long>(samples), samples / std::max(seconds, 1e-9));
     std::fprintf(stderr, "; dropped (non-finite) %llu, negative %llu, self-hits %llu\n",
                  static_cast<unsigned long long>(state.film.dropped_samples()),

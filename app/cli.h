@@ -17,11 +17,11 @@ struct RenderOptions {
     std::string scene;
     std::string out;
     std::optional<int> width, height, spp, depth, threads;
-    uint64_t seed = 0;
+    std::optional<uint64_t> seed;  ///< default: the scene's (0 unless its file says)
     bool generic = false;  ///< --generic: the unspecialised kernel
     std::string accel = "bvh";  ///< bvh or embree
-    std::string integrator = "nee";  ///< books or nee
-    std::string sampler = "random";  ///< random or sobol
+    std::optional<std::string> integrator;  ///< books or nee; default: the scene's, else nee
+    std::optional<std::string> sampler;  ///< random or sobol; default: the scene's, else random
     std::optional<double> noise_threshold;  ///< adaptive sampling: stop pixels below this relative error
     std::optional<double> time;  ///< render until this many seconds have passed (the spp then a cap)
     uint64_t max_instances = uint64_t{1} << 22, max_primitives = uint64_t{1} << 26, max_planes = 4096,

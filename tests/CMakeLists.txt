@@ -46,4 +46,10 @@ if(GLINT_HAVE_VIEWER_DEPS)
     set_tests_properties(Viewer.MatchesRender.${scene} PROPERTIES TIMEOUT 300 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0"
                          RESOURCE_LOCK xvfb)
   endforeach()
+  # A material edited in the real viewer with xdotool, saved with Ctrl+S: glint render of the file gives
+  # the viewer's image.
+  add_test(NAME Viewer.SavesEditsThatRenderTheSame
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/viewer_saves_edits.sh $<TARGET_FILE:glint> ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+  set_tests_properties(Viewer.SavesEditsThatRenderTheSame PROPERTIES TIMEOUT 600 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0"
+                       RESOURCE_LOCK xvfb)
 endif()

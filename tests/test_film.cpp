@@ -3,6 +3,8 @@
 #include "film/film.h"
 #include "film/image_io.h"
 
+#include <stb_image.h>
+
 #include <cstdio>
 #include <fstream>
 
@@ -77,4 +79,18 @@ TEST(ImageIo, FormatFromExtension) {
     EXPECT_EQ(*image_format_of("x.pfm"), ImageFormat::pfm);
     EXPECT_FALSE(image_format_of("x.jpg").ok());
     EXPECT_FALSE(image_format_of("dir.png/file").ok());
+}
+
+TEST(ImageIo, PngTextChunksRecordHowAnImageWasMadeAndLeaveThePixelsAlone) {
+    std::string path = glint::test::temp_path("text.png");
+    std::vector<uint8_t> rgb = {10, 20, 30, 40, 50, 60};
+    glint::PngText text = {{"Software", "glint test"}, {"glint:spp", "64"}, {"glint:scene", "cornell-box"}};
+    ASSERT_TRUE(glint::save_png(path, 2, 1, rgb, text).ok());
+    EXPECT_EQ(glint::read_png_text(path), text);
+    int w = 0, h = 0, n = 0;
+    unsigned char* px = stbi_load(path.c_str(), &w, &h, &n, 3);
+    ASSERT_NE(px, nullptr) << stbi_failure_reason();
+    EXPECT_EQ(std::vector<uint8_t>(px, px + 6), rgb);
+    stbi_image_free(px);
+    EXPECT_FALSE(glint::save_png(path, 2, 1, rgb, {{"", "no key"}}).ok());
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <new>
 
 #include <sys/resource.h>
 #include <sys/syscall.h>
@@ -50,6 +51,22 @@ void RenderWorker::publish(DisplayFrame& frame) {
 }
 
 void RenderWorker::run() {
+    // A job that fails (memory exhausted by a huge size, a library's exception) ends with its error in the
+    // frame, which the UI shows; the worker then waits for the next job instead of taking the process down.
+    for (;;) {
+        try {
+            run_jobs();
+            return;
+        } catch (const std::exception& e) {
+            std::lock_guard lock(m_frame_mutex);
+            m_frame.error = dynamic_cast<const std::bad_alloc*>(&e) ? std::string("out of memory while rendering") : e.what();
+            m_frame.idle = true;
+            ++m_frame.version;
+        }
+    }
+}
+
+void RenderWorker::run_jobs() {
     // Render threads yield to the UI thread: Linux nice values are per thread and inherited by the pool's
     // threads, which this thread creates. The UI keeps its frame rate; rendering takes every idle cycle.
     setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 10);
@@ -105,7 +122,7 @@ void RenderWorker::run() {
                 preview_stage = 0;
                 started = Clock::now();
                 rays = 0;
-                frame = DisplayFrame{};
+                frame = DisplayFrame{};  // (no error: a new job starts clean)
                 frame.job = job_number;
                 frame.width = job.settings.width;
                 frame.height = job.settings.height;

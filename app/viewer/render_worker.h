@@ -10,6 +10,7 @@
 #include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -49,6 +50,7 @@ struct DisplayFrame {
     uint64_t negative_samples = 0;  ///< samples with a negative component
     uint64_t self_hits = 0;  ///< rays that re-hit the surface they left (RenderState::self_hits)
     size_t converged_pixels = 0;  ///< adaptive sampling: pixels no longer sampled
+    std::string error;  ///< why the last job stopped (memory exhausted, ...), empty while all is well
     bool idle = false;  ///< the target is reached or the worker is paused
     std::shared_ptr<const std::vector<ObjectRef>> object_ids;  ///< per pixel, for selection highlights
 };
@@ -67,6 +69,7 @@ public:
 
 private:
     void run();
+    void run_jobs();
     void publish(DisplayFrame& frame);
 
     std::mutex m_mutex;

@@ -1,6 +1,8 @@
 #include "viewer/viewer.h"
 
 #include "film/image_io.h"
+#include "provenance.h"
+#include "sceneio/scene_json.h"
 #include "scene/builtin_scenes.h"
 #include "sceneio/scene_source.h"
 #include "viewer/camera_controller.h"
@@ -50,6 +52,14 @@ public:
         m_threads = options.threads > 0 ? options.threads : ThreadPool::hardware_threads();
         m_spp_target = options.exit_after_spp;
         glfwSetWindowUserPointer(window, this);  // for on_key
+        glfwSetWindowCloseCallback(window, [](GLFWwindow* w) {
+            // The window manager's close button: with unsaved edits, ask first.
+            auto* self = static_cast<Viewer*>(glfwGetWindowUserPointer(w));
+            if (self && self->m_dirty && !self->m_quit_confirmed) {
+                glfwSetWindowShouldClose(w, GLFW_FALSE);
+                self->m_confirm_quit = true;
+            }
+        });
         glGenTextures(1, &m_image_texture);
         glGenTextures(1, &m_overlay_texture);
         for (GLuint t : {m_image_texture, m_overlay_texture}) {
@@ -69,6 +79,17 @@ public:
 
     /// Loads a scene and starts rendering it; on failure keeps the current one and says why.
     bool open_scene(const std::string& arg) {
+        // Whatever goes wrong (a broken file, a scene too big for memory), the scene on screen stays.
+        try {
+            return open_scene_or_throw(arg);
+        } catch (const std::bad_alloc&) {
+            return fail(arg + ": out of memory while loading the scene");
+        } catch (const std::exception& e) {
+            return fail(arg + ": " + e.what());
+        }
+    }
+
+    bool open_scene_or_throw(const std::string& arg) {
         Result<Scene> scene = load_scene_source(arg);
         if (!scene) return fail(scene.error());
         Result<CompiledScene> compiled = compile_scene(*scene);
@@ -86,16 +107,26 @@ public:
         m_error_history.clear();
         m_scene_shown = false;
         submit(true);
+        m_dirty = false;  // nothing edited yet
+        std::string dir = m_options.screenshot_dir.empty() ? "." : m_options.screenshot_dir;
+        m_save_path = dir + "/" + (m_scene.name.empty() ? std::string("scene") : m_scene.name) + "-edited.json";
         return true;
     }
 
     /// GLFW key callback (chained by ImGui's backend): presses are queued so that a tap shorter than a frame
     /// still counts.
     static void on_key(GLFWwindow* window, int key, int, int action, int mods) {
+        auto* viewer = static_cast<Viewer*>(glfwGetWindowUserPointer(window));
+        // A key pressed with Ctrl belongs to a shortcut until it is released, even after Ctrl is let go
+        // first (as xdotool does): Ctrl+S never turns into a step back.
+        if (viewer && action == GLFW_PRESS && (mods & GLFW_MOD_CONTROL)) viewer->m_chord_keys.push_back(key);
+        if (viewer && action == GLFW_RELEASE) std::erase(viewer->m_chord_keys, key);
         if (action != GLFW_PRESS) return;
-        if (auto* self = static_cast<Viewer*>(glfwGetWindowUserPointer(window))) {
-            self->m_pressed_keys.push_back(key);
+        if (auto* self = viewer) {
             if (key == GLFW_KEY_Q && (mods & GLFW_MOD_CONTROL)) self->m_quit_requested = true;
+            if (key == GLFW_KEY_S && (mods & GLFW_MOD_CONTROL)) self->m_save_requested = true;
+            // A key pressed with Ctrl is a shortcut, never a step of the camera (Ctrl+S is not "back").
+            if (!(mods & GLFW_MOD_CONTROL)) self->m_pressed_keys.push_back(key);
         }
     }
 
@@ -117,6 +148,7 @@ public:
             draw_image();
             draw_panels();
             if (m_show_help) draw_help();
+            draw_quit_dialog();
             draw_status();
             ImGui::Render();
 
@@ -205,6 +237,7 @@ private:
         job.paused = m_paused;
         job.geometry_or_camera_changed = geometry_or_camera_changed;
         m_job = m_worker.submit(std::move(job));
+        m_dirty = true;
         m_change_time = Clock::now();
         m_first_change_frame_pending = true;
     }
@@ -239,6 +272,10 @@ private:
             while (m_rate_history.size() > 200) m_rate_history.pop_front();
         }
         if (m_frame.object_ids != m_overlay_ids) rebuild_overlay();
+        if (!m_frame.error.empty() && m_frame.error != m_shown_worker_error) {
+            m_shown_worker_error = m_frame.error;
+            fail("rendering stopped: " + m_frame.error);
+        }
         return true;
     }
 
@@ -370,13 +407,19 @@ private:
         ImGuiIO& io = ImGui::GetIO();
         CameraInput in;
         if (!io.WantCaptureKeyboard) {
-            auto down = [&](int key) { return glfwGetKey(m_window, key) == GLFW_PRESS || pressed(key); };
+            auto down = [&](int key) {
+                bool chord = std::find(m_chord_keys.begin(), m_chord_keys.end(), key) != m_chord_keys.end();
+                return (glfwGetKey(m_window, key) == GLFW_PRESS && !chord) || pressed(key);
+            };
             in.forward = down(GLFW_KEY_W);
             in.back = down(GLFW_KEY_S);
             in.left = down(GLFW_KEY_A);
             in.right = down(GLFW_KEY_D);
             in.down = down(GLFW_KEY_Q) && !m_quit_requested;
             in.up = down(GLFW_KEY_E);
+            bool ctrl = io.KeyCtrl || glfwGetKey(m_window, GLFW_KEY_LEFT_CONTROL) == GLFW_PRESS ||
+                        glfwGetKey(m_window, GLFW_KEY_RIGHT_CONTROL) == GLFW_PRESS;
+            if (ctrl) in.forward = in.back = in.left = in.right = in.down = in.up = false;  // Ctrl+S, Ctrl+Q, ...
             in.fast = down(GLFW_KEY_LEFT_SHIFT) || down(GLFW_KEY_RIGHT_SHIFT);
             if (pressed(GLFW_KEY_TAB)) m_controller.toggle_mode();
             if (pressed(GLFW_KEY_R)) {
@@ -390,7 +433,17 @@ private:
             for (ImWchar c : io.InputQueueCharacters)
                 if (c == '?') m_show_help = !m_show_help;
             if (pressed(GLFW_KEY_ESCAPE)) m_show_help = false;
-            if (m_quit_requested) glfwSetWindowShouldClose(m_window, GLFW_TRUE);
+            if (m_save_requested) {
+                m_save_requested = false;
+                save_scene();
+            }
+            if (m_quit_requested) {
+                m_quit_requested = false;
+                if (m_dirty && !m_quit_confirmed)
+                    m_confirm_quit = true;  // asked in draw_quit_dialog()
+                else
+                    glfwSetWindowShouldClose(m_window, GLFW_TRUE);
+            }
         }
         ImVec2 mouse = io.MousePos;
         if (!io.WantCaptureMouse) {
@@ -456,6 +509,11 @@ private:
         ImGui::InputText("##path", &m_path_input);
         ImGui::SameLine();
         if (ImGui::Button("Open JSON")) open_scene(m_path_input);
+        ImGui::InputText("##save", &m_save_path);
+        ImGui::SameLine();
+        if (ImGui::Button(m_dirty ? "Save scene* (Ctrl+S)" : "Save scene (Ctrl+S)")) save_scene();
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("Writes the scene as edited (camera, materials, render settings) to the file named at the left");
     }
 
     void camera_panel() {
@@ -640,6 +698,59 @@ private:
         ImGui::End();
     }
 
+    /// Writes the scene as it is now (camera, materials, densities, render settings) as a JSON scene file,
+    /// through a temporary file and a rename: `glint render` of it gives the image the viewer shows.
+    bool save_scene() {
+        if (m_save_path.empty()) return fail("save: no file name (the field beside the Save button)");
+        Scene out = m_scene;
+        out.camera = m_camera;
+        out.defaults.width = m_settings.width;
+        out.defaults.height = m_settings.height;
+        if (m_spp_target > 0) out.defaults.samples_per_pixel = m_spp_target;
+        out.defaults.max_depth = m_settings.max_depth;
+        out.defaults.seed = m_settings.seed;
+        out.defaults.integrator = integrator_names[static_cast<int>(m_settings.integrator)];
+        out.defaults.sampler = sampler_names[static_cast<int>(m_settings.sampler)];
+        out.generator = {{"program", std::string("glint ") + GLINT_VERSION}, {"saved_from", m_scene_arg}, {"saved_at", local_timestamp()}};
+        std::string text = scene_to_json(out);
+        Status st = write_file_atomic(m_save_path, std::vector<uint8_t>(text.begin(), text.end()));
+        if (!st) return fail("save: " + st.error());
+        m_dirty = false;
+        m_status = "saved the scene to " + m_save_path;
+        std::fprintf(stderr, "glint: %s\n", m_status.c_str());
+        return true;
+    }
+
+    /// Asks before quitting with unsaved edits.
+    void draw_quit_dialog() {
+        if (m_confirm_quit) {
+            ImGui::OpenPopup("Unsaved edits");
+            m_confirm_quit = false;
+        }
+        ImVec2 size = ImGui::GetIO().DisplaySize;
+        ImGui::SetNextWindowPos(ImVec2(size.x * 0.5f, size.y * 0.5f), ImGuiCond_Always, ImVec2(0.5f, 0.5f));
+        if (ImGui::BeginPopupModal("Unsaved edits", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
+            ImGui::Text("The scene has edits that are not saved.");
+            ImGui::Text("Save them to %s?", m_save_path.c_str());
+            if (ImGui::Button("Save and quit")) {
+                if (save_scene()) {
+                    m_quit_confirmed = true;
+                    glfwSetWindowShouldClose(m_window, GLFW_TRUE);
+                }
+                ImGui::CloseCurrentPopup();
+            }
+            ImGui::SameLine();
+            if (ImGui::Button("Quit without saving")) {
+                m_quit_confirmed = true;
+                glfwSetWindowShouldClose(m_window, GLFW_TRUE);
+                ImGui::CloseCurrentPopup();
+            }
+            ImGui::SameLine();
+            if (ImGui::Button("Cancel")) ImGui::CloseCurrentPopup();
+            ImGui::EndPopup();
+        }
+    }
+
     /// Writes the current accumulated image as PNG (display exposure) and PFM (linear) beside it.
     void save_screenshot() {
         if (m_frame.spp == 0 || m_frame.preview_block != 0) {
@@ -649,7 +760,8 @@ private:
         std::string dir = m_options.screenshot_dir.empty() ? "." : m_options.screenshot_dir;
         std::string png = dir + "/" + screenshot_name(m_scene.name.empty() ? "scene" : m_scene.name, m_frame.spp, local_timestamp());
         std::string pfm = png.substr(0, png.size() - 4) + ".pfm";
-        Status a = save_png(png, m_frame.width, m_frame.height, tonemap_srgb8(*m_frame.rgb, m_exposure));
+        Status a = save_png(png, m_frame.width, m_frame.height, tonemap_srgb8(*m_frame.rgb, m_exposure),
+                            app::image_provenance(m_scene_arg, m_settings, m_frame.spp, m_dirty));
         Status b = a ? save_pfm(pfm, m_frame.width, m_frame.height, *m_frame.rgb) : a;
         m_status = a && b ? "saved " + png + " and .pfm" : "screenshot failed: " + (a ? b.error() : a.error());
         std::fprintf(stderr, "glint: %s\n", m_status.c_str());
@@ -659,7 +771,8 @@ private:
         if (m_options.screenshot.empty()) return 0;
         Result<ImageFormat> format = image_format_of(m_options.screenshot);
         Status s = *format == ImageFormat::png
-                       ? save_png(m_options.screenshot, m_frame.width, m_frame.height, tonemap_srgb8(*m_frame.rgb, m_exposure))
+                       ? save_png(m_options.screenshot, m_frame.width, m_frame.height, tonemap_srgb8(*m_frame.rgb, m_exposure),
+                                  app::image_provenance(m_scene_arg, m_settings, m_frame.spp, m_dirty))
                        : save_pfm(m_options.screenshot, m_frame.width, m_frame.height, *m_frame.rgb);
         if (!s) {
             std::fprintf(stderr, "glint: error: %s\n", s.error().c_str());
@@ -712,6 +825,13 @@ private:
     std::vector<int> m_pressed_keys;
     bool m_key_event = false;
     bool m_quit_requested = false;
+    bool m_save_requested = false;  ///< Ctrl+S, handled in the frame loop
+    bool m_dirty = false;  ///< edits since the scene was opened or saved
+    bool m_confirm_quit = false;  ///< open the unsaved-edits dialog
+    bool m_quit_confirmed = false;
+    std::string m_save_path;  ///< where Save writes the scene
+    std::string m_shown_worker_error;
+    std::vector<int> m_chord_keys;  ///< keys pressed with Ctrl and not yet released
     bool m_scene_shown = false;
 };
 

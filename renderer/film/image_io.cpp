@@ -63,7 +63,26 @@ Status write_file_atomic(const std::string& path, const std::vector<uint8_t>& by
     return Ok{};
 }
 
-Status save_png(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb8) {
+namespace {
+
+/// The CRC-32 of PNG chunks (ISO 3309, polynomial 0xedb88320, reflected).
+uint32_t png_crc(const uint8_t* data, size_t n, uint32_t crc = 0xffffffffu) {
+    for (size_t i = 0; i < n; ++i) {
+        crc ^= data[i];
+        for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
+    }
+    return crc;
+}
+
+void put_be32(std::vector<uint8_t>& out, uint32_t v) {
+    for (int shift = 24; shift >= 0; shift -= 8) out.push_back(static_cast<uint8_t>(v >> shift));
+}
+
+constexpr size_t png_signature_and_ihdr = 8 + 4 + 4 + 13 + 4;
+
+}  // namespace
+
+Status save_png(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb8, const PngText& text) {
     std::vector<uint8_t> bytes;
     auto append = [](void* context, void* data, int size) {
         auto* out = static_cast<std::vector<uint8_t>*>(context);
@@ -72,7 +91,42 @@ Status save_png(const std::string& path, int width, int height, const std::vecto
     };
     if (!stbi_write_png_to_func(append, &bytes, width, height, 3, rgb8.data(), width * 3))
         return Error{path + ": PNG encoding failed"};
+    if (!text.empty() && bytes.size() > png_signature_and_ihdr) {
+        // tEXt chunks right after IHDR: keyword, a zero byte, the text; then the CRC of type and data.
+        std::vector<uint8_t> chunks;
+        for (const auto& [key, value] : text) {
+            if (key.empty() || key.size() > 79) return Error{path + ": PNG text key '" + key + "' must be 1 to 79 characters"};
+            std::vector<uint8_t> chunk = {'t', 'E', 'X', 't'};
+            chunk.insert(chunk.end(), key.begin(), key.end());
+            chunk.push_back(0);
+            chunk.insert(chunk.end(), value.begin(), value.end());
+            put_be32(chunks, static_cast<uint32_t>(chunk.size() - 4));
+            chunks.insert(chunks.end(), chunk.begin(), chunk.end());
+            put_be32(chunks, png_crc(chunk.data(), chunk.size()) ^ 0xffffffffu);
+        }
+        bytes.insert(bytes.begin() + png_signature_and_ihdr, chunks.begin(), chunks.end());
+    }
     return write_file_atomic(path, bytes);
+}
+
+PngText read_png_text(const std::string& path) {
+    PngText out;
+    std::ifstream in(path, std::ios::binary);
+    std::vector<uint8_t> b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (b.size() < 8 || std::memcmp(b.data(), "\x89PNG\r\n\x1a\n", 8) != 0) return out;
+    for (size_t at = 8; at + 12 <= b.size();) {
+        uint32_t n = uint32_t{b[at]} << 24 | uint32_t{b[at + 1]} << 16 | uint32_t{b[at + 2]} << 8 | b[at + 3];
+        if (at + 12 + static_cast<size_t>(n) > b.size()) break;
+        const uint8_t* type = b.data() + at + 4;
+        if (std::memcmp(type, "tEXt", 4) == 0) {
+            std::string data(reinterpret_cast<const char*>(type + 4), n);
+            size_t zero = data.find('\0');
+            if (zero != std::string::npos) out.push_back({data.substr(0, zero), data.substr(zero + 1)});
+        }
+        if (std::memcmp(type, "IEND", 4) == 0) break;
+        at += 12 + n;
+    }
+    return out;
 }
 
 Status save_pfm(const std::string& path, int width, int height, const std::vector<float>& rgb) {

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace glint {
@@ -23,7 +24,11 @@ Status check_writable(const std::string& path);
 Status write_file_atomic(const std::string& path, const std::vector<uint8_t>& bytes);
 
 /// 8-bit RGB, row-major from the top.
-Status save_png(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb8);
+/// Key and text of a PNG tEXt chunk (Latin-1; the key 1 to 79 characters), such as how an image was made.
+using PngText = std::vector<std::pair<std::string, std::string>>;
+Status save_png(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb8, const PngText& text = {});
+/// The tEXt chunks of a PNG file, in order (empty when it has none or is not a PNG).
+PngText read_png_text(const std::string& path);
 /// Linear float RGB, row-major from the top; written as standard little-endian PFM (scale -1, rows bottom up).
 Status save_pfm(const std::string& path, int width, int height, const std::vector<float>& rgb);
 

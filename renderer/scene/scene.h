@@ -108,6 +108,9 @@ struct RenderDefaults {
     int height = 225;
     int samples_per_pixel = 100;
     int max_depth = 50;
+    uint64_t seed = 0;
+    std::string integrator;  ///< "books" or "nee"; empty: the renderer's default
+    std::string sampler;  ///< "random" or "sobol"; empty: the renderer's default
 };
 
 struct Scene {
@@ -119,6 +122,8 @@ struct Scene {
     std::vector<TextureDesc> textures;
     std::vector<MaterialDesc> materials;
     std::vector<Group> groups;  ///< groups[0] is the root, placed with the identity transform
+    /// How the file was made (program, version, source scene, ...), kept and written as given.
+    std::vector<std::pair<std::string, std::string>> generator;
 
     Scene() : groups(1) { groups[0].name = "root"; }
 

@@ -150,8 +150,8 @@ public:
 
     Scene read(const json& root) {
         m_r.expect_object(root, "(top level)");
-        m_r.allow_only(root, "(top level)", {"format", "version", "name", "description", "render", "camera", "background",
-                                             "textures", "materials", "groups", "objects", "instances"});
+        m_r.allow_only(root, "(top level)", {"format", "version", "name", "description", "generator", "render", "camera",
+                                             "background", "textures", "materials", "groups", "objects", "instances"});
         if (root.contains("version")) {
             int v = m_r.integer(root, "(top level)", "version");
             if (v != format_version) m_r.fail("version", "unsupported version " + std::to_string(v) + " (this Glint reads version 1)");
@@ -160,6 +160,14 @@ public:
         s.name = m_r.string_or(root, "(top level)", "name", "");
         s.description = m_r.string_or(root, "(top level)", "description", "");
         if (root.contains("render")) read_render(root["render"], s.defaults);
+        if (root.contains("generator")) {
+            const json& g = root["generator"];
+            m_r.expect_object(g, "generator");
+            for (auto it = g.begin(); it != g.end(); ++it) {
+                if (!it.value().is_string()) m_r.fail("generator." + it.key(), "expected a string");
+                s.generator.push_back({it.key(), it.value().get<std::string>()});
+            }
+        }
         if (root.contains("camera")) read_camera(root["camera"], s.camera);
         if (root.contains("background")) read_background(root["background"], s.background);
         if (root.contains("textures")) {
@@ -193,7 +201,17 @@ public:
 private:
     void read_render(const json& j, RenderDefaults& d) {
         m_r.expect_object(j, "render");
-        m_r.allow_only(j, "render", {"width", "height", "samples_per_pixel", "max_depth"});
+        m_r.allow_only(j, "render", {"width", "height", "samples_per_pixel", "max_depth", "seed", "integrator", "sampler"});
+        if (j.contains("seed")) {
+            if (!j["seed"].is_number_unsigned()) m_r.fail("render.seed", "expected a non-negative integer");
+            d.seed = j["seed"].get<uint64_t>();
+        }
+        d.integrator = m_r.string_or(j, "render", "integrator", "");
+        if (!d.integrator.empty() && d.integrator != "books" && d.integrator != "nee")
+            m_r.fail("render.integrator", "expected books or nee, got '" + d.integrator + "'");
+        d.sampler = m_r.string_or(j, "render", "sampler", "");
+        if (!d.sampler.empty() && d.sampler != "random" && d.sampler != "sobol")
+            m_r.fail("render.sampler", "expected random or sobol, got '" + d.sampler + "'");
         if (j.contains("width")) d.width = m_r.integer(j, "render", "width");
         if (j.contains("height")) d.height = m_r.integer(j, "render", "height");
         if (j.contains("samples_per_pixel")) d.samples_per_pixel = m_r.integer(j, "render", "samples_per_pixel");
@@ -581,8 +599,16 @@ std::string scene_to_json(const Scene& s) {
     root["version"] = format_version;
     root["name"] = s.name;
     if (!s.description.empty()) root["description"] = s.description;
+    if (!s.generator.empty()) {
+        ojson g = ojson::object();
+        for (const auto& [key, value] : s.generator) g[key] = value;
+        root["generator"] = g;
+    }
     root["render"] = {{"width", s.defaults.width}, {"height", s.defaults.height},
                       {"samples_per_pixel", s.defaults.samples_per_pixel}, {"max_depth", s.defaults.max_depth}};
+    if (s.defaults.seed != 0) root["render"]["seed"] = s.defaults.seed;
+    if (!s.defaults.integrator.empty()) root["render"]["integrator"] = s.defaults.integrator;
+    if (!s.defaults.sampler.empty()) root["render"]["sampler"] = s.defaults.sampler;
     const CameraDesc& c = s.camera;
     root["camera"] = {{"look_from", to_json(c.look_from)}, {"look_at", to_json(c.look_at)}, {"up", to_json(c.up)},
                       {"vfov", num(c.vfov)}, {"defocus_angle", num(c.defocus_angle)}, {"focus_distance", num(c.focus_distance)},

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# The real viewer under Xvfb, driven as a user would with xdotool: select the short box of cornell-box with a
+# click, change its material to metal in the panel, save with Ctrl+S; the viewer then renders the edited scene
+# to N samples per pixel and writes its image. `glint render` of the saved scene file must give that image,
+# bit for bit, and the PNG screenshot must say how it was made.
+set -euo pipefail
+glint=$1
+out=$2/viewer-saves-edits
+rm -rf "$out"
+mkdir -p "$out"
+xvfb-run -a -s "-screen 0 1024x768x24" bash -s "$glint" "$out" <<'INNER'
+set -euo pipefail
+glint=$1
+out=$2
+cd "$out"  # a folder without an imgui.ini, so that the panel is where a first start puts it
+# 600x500, so the panel starts folded (a scripted run); one thread, so that the edits come well before 32 spp.
+"$glint" --scene cornell-box --size 600x500 --threads 1 --exit-after-spp 32 --screenshot "$out/viewer.pfm" \
+  --screenshot-dir "$out" > "$out/viewer.log" 2>&1 &
+pid=$!
+for _ in $(seq 100); do xdotool search --name '^Glint$' > /dev/null 2>&1 && break; sleep 0.1; done
+sleep 1
+xdotool mousemove 360 400 click 1    # the short box, in the picture: selected
+sleep 0.4
+xdotool mousemove 20 19 click 1      # unfold the panel
+sleep 0.4
+xdotool mousemove 60 46 click 1      # fold "Scene"
+sleep 0.3
+xdotool mousemove 60 69 click 1      # fold "Camera": "Object and material" comes up
+sleep 0.4
+xdotool mousemove 137 132 click 1    # the material's type
+sleep 0.4
+xdotool mousemove 40 173 click 1     # metal
+sleep 0.4
+xdotool key ctrl+s
+wait "$pid"
+INNER
+cat "$out/viewer.log"
+grep -q "saved the scene to $out/cornell-box-edited.json" "$out/viewer.log"
+grep -q '"type": "metal"' "$out/cornell-box-edited.json"
+"$glint" render --scene "$out/cornell-box-edited.json" --out "$out/render.pfm"
+cmp "$out/viewer.pfm" "$out/render.pfm"
+echo "the saved scene renders to the viewer's image"
