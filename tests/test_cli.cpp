@@ -112,7 +112,8 @@ TEST(Cli, ThreadCountDoesNotChangeTheImage) {
 }
 
 TEST(Cli, ExportThenRenderGivesTheSameImage) {
-    std::string json = temp_path("exported.json"), a = temp_path("builtin.png"), b = temp_path("fromjson.png");
+    // PFM: the pixels alone (a PNG also says which scene argument made it).
+    std::string json = temp_path("exported.json"), a = temp_path("builtin.pfm"), b = temp_path("fromjson.pfm");
     ASSERT_EQ(run_glint("export --scene cornell-smoke --out " + json).status, 0);
     ASSERT_EQ(run_glint("render --scene cornell-smoke --out " + a + " --width 24 --spp 2").status, 0);
     ASSERT_EQ(run_glint("render --scene " + json + " --out " + b + " --width 24 --spp 2").status, 0);
