@@ -139,3 +139,52 @@ TEST(ScreenshotName, FollowsThePattern) {
     EXPECT_EQ(screenshot_name("cornell-box", 64, "20261214-031500"), "glint-cornell-box-64spp-20261214-031500.png");
     EXPECT_EQ(screenshot_name("my scene/1", 1, "x"), "glint-my_scene_1-1spp-x.png");
 }
+
+TEST(RenderWorker, SurvivesAStormOfEditsAndEndsWithExactlyTheLastJobsImage) {
+    // Jobs replaced while passes run (each cancels the pass under way), with camera moves, material edits
+    // and thread counts changing between 1 and 3, while frames are taken: the worker ends on the last job
+    // and its image is exactly render_pass's. Under ThreadSanitizer this is the worker's race test.
+    Scene scene = *make_builtin_scene("cornell-smoke");
+    CompiledScene compiled = glint::test::compile_ok(scene);
+    auto shared = std::make_shared<CompiledScene>(compiled);
+    RenderJob job;
+    job.scene = shared;
+    for (const MaterialDesc& m : scene.materials) job.materials.push_back(m.params);
+    job.textures = compiled.textures;
+    job.camera = scene.camera;
+    job.settings.width = 48;
+    job.settings.height = 48;
+    job.settings.max_depth = 6;
+    job.spp_target = 4;
+    RenderWorker worker;
+    DisplayFrame frame;
+    uint64_t id = 0;
+    for (int i = 0; i < 40; ++i) {
+        job.threads = 1 + i % 3;
+        job.camera.look_from.x += 1.0;
+        job.geometry_or_camera_changed = i % 2 == 0;
+        job.textures[scene.materials[i % scene.materials.size()].params.texture].color *= 0.99f;
+        job.settings.integrator = i % 4 == 0 ? Integrator::books : Integrator::nee;
+        id = worker.submit(job);
+        worker.take_frame(frame);
+        std::this_thread::sleep_for(std::chrono::microseconds(200 * (i % 7)));
+    }
+    auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    while (!(frame.job == id && frame.spp >= 4 && frame.idle) && std::chrono::steady_clock::now() < deadline) {
+        worker.take_frame(frame);
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    ASSERT_EQ(frame.job, id);
+    ASSERT_EQ(frame.spp, 4);
+    ASSERT_TRUE(frame.error.empty()) << frame.error;
+    // The same job rendered directly: the worker's copy of the scene has the last tables applied.
+    CompiledScene expected = compiled;
+    expected.materials = job.materials;
+    expected.textures = job.textures;
+    expected.refresh_material_features();
+    ThreadPool pool(2);
+    RenderState state = make_render_state(job.settings);
+    ASSERT_TRUE(render_pass(pool, expected, make_camera(job.camera, 48, 48), job.settings, state, 4));
+    ASSERT_TRUE(frame.rgb);
+    EXPECT_EQ(*frame.rgb, state.film.linear_rgb());
+}
