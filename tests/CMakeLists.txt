@@ -7,6 +7,8 @@ set(glint_test_sources
   test_camera.cpp
   test_cli.cpp
   test_film.cpp
+  test_fuzz_regressions.cpp
+  fuzz/fuzz_scene_input.cpp
   test_geometry.cpp
   test_lights.cpp
   test_materials.cpp
@@ -26,6 +28,7 @@ endif()
 
 add_executable(glint_tests ${glint_test_sources})
 target_compile_features(glint_tests PRIVATE cxx_std_20)
+target_include_directories(glint_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(glint_tests PRIVATE glint::renderer glint::viewer_core glint::stb glint::gtest glint::warnings glint::sanitize)
 target_compile_definitions(glint_tests PRIVATE
   GLINT_EXECUTABLE="$<TARGET_FILE:glint>"

@@ -20,11 +20,19 @@ CameraDesc look(DVec3 from, DVec3 at, float vfov, float defocus_angle = 0.0f, fl
     return c;
 }
 
-Scene base(std::string_view name, CameraDesc camera, RenderDefaults defaults) {
+/// The books' image for a scene: size, samples per pixel, depth.
+struct BookImage {
+    int width, height, samples_per_pixel, max_depth;
+};
+
+Scene base(std::string_view name, CameraDesc camera, BookImage image) {
     Scene s;
     s.name = std::string(name);
     s.camera = camera;
-    s.defaults = defaults;
+    s.defaults.width = image.width;
+    s.defaults.height = image.height;
+    s.defaults.samples_per_pixel = image.samples_per_pixel;
+    s.defaults.max_depth = image.max_depth;
     return s;
 }
 

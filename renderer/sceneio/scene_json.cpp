@@ -562,6 +562,10 @@ Result<Scene> parse_scene_json(const std::string& text, const std::string& sourc
         size_t colon = what.rfind(": ");
         std::string reason = colon == std::string::npos ? what : what.substr(colon + 2);
         return Error{source + ":" + std::to_string(line) + ":" + std::to_string(column) + ": invalid JSON: " + reason};
+    } catch (const json::exception& e) {
+        // Anything else the parser throws (a number too large for a double: out_of_range.406) is bad input
+        // too, never an exception out of the library (the fuzzer found this one).
+        return Error{source + ": " + e.what()};
     }
     try {
         return SceneReader(source, base_dir).read(root);

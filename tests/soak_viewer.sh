@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# A soak test of the real viewer under Xvfb: for SECONDS, random key taps, mouse moves, clicks, drags and
+# wheel steps anywhere in the window (the panel included, so its widgets get random edits), and every so
+# often a scene switch through the panel. Every 2 s it checks that the process is alive and that its UI
+# thread ran (its CPU time moved: a hung loop would not), and samples the resident size. The warm-up opens
+# every built-in scene once (so that the allocator's high-water mark is reached) and then cover; after it,
+# the resident size, measured each time on cover, must not grow by more than 5%. Prints duration, actions, crashes and resident sizes; exit 1 on any failure.
+#   tests/soak_viewer.sh GLINT SECONDS [WORK_DIR]
+set -euo pipefail
+glint=$(realpath "$1")
+seconds=$2
+work=${3:-$(mktemp -d)}
+mkdir -p "$work"
+rm -f "$work"/imgui.ini
+xvfb-run -a -s "-screen 0 1280x900x24" bash -s "$glint" "$seconds" "$work" <<'INNER'
+set -euo pipefail
+glint=$1 seconds=$2 work=$3
+cd "$work"  # screenshots, saved scenes and imgui.ini land here
+"$glint" --scene cover --size 960x600 --threads 2 > viewer.log 2>&1 &
+pid=$!
+for _ in $(seq 100); do xdotool search --name '^Glint$' > /dev/null 2>&1 && break; sleep 0.1; done
+sleep 1
+rss() { awk '/VmRSS/ {print $2}' "/proc/$pid/status"; }
+ui_ticks() { awk '{print $14 + $15}' "/proc/$pid/task/$pid/stat"; }
+alive() { kill -0 "$pid" 2> /dev/null; }
+# The built-in combo is the panel's first widget; cover is its first entry.
+open_cover() { xdotool mousemove 137 69 click 1; sleep 0.3; xdotool mousemove 60 92 click 1; sleep 2; }
+keys=(w a s d q e r Tab F1 question Escape F12 Left Right Up Down space BackSpace Return 1 2 5 0 period minus x)
+warmup=$(( seconds / 4 > 10 ? seconds / 4 : 10 ))
+start=$(date +%s)
+actions=0 switches=0 last_check=$start ticks=$(ui_ticks) baseline=0 rss_start=$(rss) stalls=0
+while :; do
+  now=$(date +%s)
+  (( now - start >= seconds )) && break
+  alive || { echo "soak: the viewer died after $((now - start)) s, $actions actions"; tail -5 viewer.log; exit 1; }
+  if (( baseline == 0 && now - start >= warmup )); then
+    for i in $(seq 0 11); do xdotool mousemove 137 69 click 1; sleep 0.3; xdotool mousemove 60 $((92 + 23 * i)) click 1; sleep 1.5; done
+    open_cover; baseline=$(rss); echo "soak: after warm-up ($((now - start)) s and every scene once) resident ${baseline} kB on cover"
+  fi
+  x=$((RANDOM % 960)) y=$((RANDOM % 600))
+  case $((RANDOM % 10)) in
+    0|1|2) xdotool key "${keys[RANDOM % ${#keys[@]}]}" ;;
+    3) xdotool mousemove "$x" "$y" ;;
+    4|5) xdotool mousemove "$x" "$y" click 1 ;;
+    6) xdotool mousemove "$x" "$y" mousedown 1 mousemove $(( (x + RANDOM % 200) % 960 )) $(( (y + RANDOM % 200) % 600 )) mouseup 1 ;;
+    7) xdotool mousemove "$x" "$y" mousedown 3 mousemove $(( (x + 50) % 960 )) $(( (y + 30) % 600 )) mouseup 3 ;;
+    8) xdotool mousemove "$x" "$y" click --repeat $((1 + RANDOM % 3)) $((4 + RANDOM % 2)) ;;
+    9) xdotool mousemove 137 69 click 1; sleep 0.2; xdotool mousemove 60 $((92 + 23 * (RANDOM % 12))) click 1; switches=$((switches + 1)) ;;
+  esac
+  actions=$((actions + 1))
+  sleep 0.0$((RANDOM % 5))
+  if (( now - last_check >= 2 )); then
+    t=$(ui_ticks)
+    if (( t == ticks )); then
+      stalls=$((stalls + 1))
+      echo "soak: the UI thread did not run for 2 s at $((now - start)) s (state $(awk '{print $3}' /proc/$pid/task/$pid/stat), waiting in $(cat /proc/$pid/task/$pid/wchan 2>/dev/null))"
+    fi
+    ticks=$t last_check=$now
+  fi
+done
+alive || { echo "soak: the viewer died at the end"; exit 1; }
+open_cover
+rss_end=$(rss)
+kill "$pid"; wait "$pid" 2> /dev/null || true
+echo "soak: ${seconds} s, ${actions} actions (${switches} scene switches), 0 crashes, ${stalls} stalls; resident ${rss_start} kB at start, ${baseline} kB after warm-up, ${rss_end} kB at the end (cover each time)"
+(( stalls == 0 )) || { echo "soak: the UI stalled"; exit 1; }
+(( baseline > 0 )) || { echo "soak: too short for a warm-up"; exit 1; }
+if (( rss_end * 100 > baseline * 105 )); then echo "soak: resident size grew by more than 5%"; exit 1; fi
+echo "soak: passed"
+INNER
