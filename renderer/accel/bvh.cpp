@@ -59,8 +59,11 @@ public:
             uint32_t bin_items[bin_count] = {};
             float scale = bin_count / extent[axis];
             auto bin_of = [&](const BuildItem& it) {
-                int b = static_cast<int>((it.centroid[axis] - centroid_bounds.lower[axis]) * scale);
-                return std::clamp(b, 0, bin_count - 1);
+                // Clamped as a float before the conversion: bounds that overflowed to infinity give NaN or
+                // infinite positions here, which no int can hold (the fuzzer found a quad at 2e69).
+                float f = (it.centroid[axis] - centroid_bounds.lower[axis]) * scale;
+                if (!(f > 0.0f)) return 0;
+                return f < static_cast<float>(bin_count - 1) ? static_cast<int>(f) : bin_count - 1;
             };
             for (uint32_t i = begin; i < end; ++i) {
                 int b = bin_of(m_items[i]);
