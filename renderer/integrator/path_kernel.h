@@ -12,6 +12,25 @@
 
 namespace glint {
 
+/// Counts rays that hit the primitive they just left where that can only be a self-intersection: on its
+/// outer side for closed surfaces, at all for planar ones (PathStats::self_hits).
+struct SelfHitTracker {
+    uint32_t left_instance = no_hit_instance, left_prim = 0;
+    bool rehit_is_error = false;
+    uint64_t count = 0;
+    void on_hit(const Hit& hit) {
+        if (rehit_is_error && hit.instance == left_instance && hit.prim == left_prim) ++count;
+    }
+    /// The ray leaves `hit` along `direction`; sp.n faces the incoming ray, so the new ray leaves through the
+    /// outer side when it goes the way of the outward normal.
+    void on_leave(const Hit& hit, SurfaceKind kind, const ShadingPoint& sp, Vec3 direction) {
+        left_instance = kind == SurfaceKind::medium ? no_hit_instance : hit.instance;
+        left_prim = hit.prim;
+        bool outward = (dot(direction, sp.n) > 0.0f) == sp.front_face;
+        rehit_is_error = kind == SurfaceKind::planar || (kind == SurfaceKind::closed && outward);
+    }
+};
+
 /// The books' path loop compiled for the kernel_feature bits K, tracing rays with `intersect(ray, &hit)`
 /// (the closest hit in (0, infinity)): the built-in BVH's kernels and the Embree backend's share it.
 template <uint32_t K, class Intersect>
@@ -21,10 +40,7 @@ Color trace_path_with(const CompiledScene& scene, Intersect&& intersect, Ray ray
     constexpr bool textures = (K & kernel_feature::textures) != 0;
     Color radiance(0.0f), throughput(1.0f);
     TextureResources resources = scene.texture_resources();
-    // The primitive the current ray left and whether any hit of it now would be a self-intersection.
-    uint32_t left_instance = no_hit_instance, left_prim = 0;
-    bool rehit_is_error = false;
-    uint64_t self_hits = 0;
+    SelfHitTracker self_hits;
     int depth = 0;
     for (; depth < max_depth; ++depth) {
         ray.key = sampler.next_key();
@@ -33,7 +49,7 @@ Color trace_path_with(const CompiledScene& scene, Intersect&& intersect, Ray ray
             radiance += throughput * scene.eval_background(ray.direction);
             break;
         }
-        if (rehit_is_error && hit.instance == left_instance && hit.prim == left_prim) ++self_hits;
+        self_hits.on_hit(hit);
         uint32_t material_index = 0;
         ShadingPoint sp = scene.shading_point_kernel<K>(ray, hit, &material_index);
         const Material& material = scene.materials[material_index];
@@ -55,19 +71,13 @@ Color trace_path_with(const CompiledScene& scene, Intersect&& intersect, Ray ray
         if (!sample_scatter(material, value, ray.direction, sp, sampler, &scatter)) break;
         throughput *= scatter.attenuation;
         if (throughput == Color(0.0f)) break;
-        SurfaceKind kind = scene.surface_kind(hit);
-        left_instance = kind == SurfaceKind::medium ? no_hit_instance : hit.instance;
-        left_prim = hit.prim;
-        // sp.n faces the incoming ray: the new ray leaves through the outer side when it goes the way of the
-        // outward normal.
-        bool outward = (dot(scatter.direction, sp.n) > 0.0f) == sp.front_face;
-        rehit_is_error = kind == SurfaceKind::planar || (kind == SurfaceKind::closed && outward);
+        self_hits.on_leave(hit, scene.surface_kind(hit), sp, scatter.direction);
         ray.origin = offset_ray_origin(sp.p, sp.p_error, sp.n, scatter.direction);
         ray.direction = scatter.direction;
     }
     if (stats) {
         stats->rays += static_cast<uint64_t>(std::min(depth + 1, max_depth));
-        stats->self_hits += self_hits;
+        stats->self_hits += self_hits.count;
     }
     return radiance;
 }
@@ -107,9 +117,8 @@ Color trace_path_nee_with(const CompiledScene& scene, Intersect&& intersect, Ray
     Color radiance(0.0f), throughput(1.0f);
     TextureResources resources = scene.texture_resources();
     const LightSet& lights = scene.lights;
-    uint32_t left_instance = no_hit_instance, left_prim = 0;
-    bool rehit_is_error = false;
-    uint64_t self_hits = 0, rays = 0;
+    SelfHitTracker self_hits;
+    uint64_t rays = 0;
     // The last vertex: whether its scattering was sampled with a density (else the emission found next
     // takes full weight), that density for the direction taken, and where it was.
     bool last_has_density = false;
@@ -123,7 +132,7 @@ Color trace_path_nee_with(const CompiledScene& scene, Intersect&& intersect, Ray
             radiance += throughput * scene.eval_background(ray.direction);
             break;
         }
-        if (rehit_is_error && hit.instance == left_instance && hit.prim == left_prim) ++self_hits;
+        self_hits.on_hit(hit);
         uint32_t material_index = 0;
         ShadingPoint sp = scene.shading_point_kernel<K>(ray, hit, &material_index);
         const Material& material = scene.materials[material_index];
@@ -197,17 +206,13 @@ Color trace_path_nee_with(const CompiledScene& scene, Intersect&& intersect, Ray
                 throughput /= survive;
             }
         }
-        SurfaceKind kind = scene.surface_kind(hit);
-        left_instance = kind == SurfaceKind::medium ? no_hit_instance : hit.instance;
-        left_prim = hit.prim;
-        bool outward = (dot(scatter.direction, sp.n) > 0.0f) == sp.front_face;
-        rehit_is_error = kind == SurfaceKind::planar || (kind == SurfaceKind::closed && outward);
+        self_hits.on_leave(hit, scene.surface_kind(hit), sp, scatter.direction);
         ray.origin = offset_ray_origin(sp.p, sp.p_error, sp.n, scatter.direction);
         ray.direction = scatter.direction;
     }
     if (stats) {
         stats->rays += rays;
-        stats->self_hits += self_hits;
+        stats->self_hits += self_hits.count;
     }
     return radiance;
 }
