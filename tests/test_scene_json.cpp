@@ -89,3 +89,38 @@ TEST(SceneJson, MissingFileIsAnError) {
     ASSERT_FALSE(s.ok());
     EXPECT_NE(s.error().find("/nonexistent/scene.json"), std::string::npos);
 }
+
+TEST(SceneJson, CoordinatesBeyondSinglePrecisionAreRefusedWherePlaced) {
+    auto compile_error = [](const std::string& camera, const std::string& body) {
+        std::string text = R"({"camera": )" + camera + R"(, "materials": [{"type": "lambertian", "albedo": [0.5,0.5,0.5]}], )" + body + "}";
+        Result<Scene> s = parse_scene_json(text, "far.json");
+        if (!s.ok()) return "parse: " + s.error();
+        Result<CompiledScene> c = compile_scene(*s);
+        return c.ok() ? std::string() : c.error();
+    };
+    const std::string near_camera = R"({"look_from": [0,0,5], "look_at": [0,0,0], "vfov": 40})";
+    auto sphere = [](const std::string& centre, const std::string& radius) {
+        return R"({"type": "sphere", "center": )" + centre + R"(, "radius": )" + radius + R"(, "material": 0})";
+    };
+    // Far, but within reach of each other and the camera: accepted (the compiler measures from their centre).
+    EXPECT_EQ(compile_error(R"({"look_from": [1e17,0,5], "look_at": [1e17,0,0], "vfov": 40})",
+                            R"("objects": [)" + sphere("[1e17,0,0]", "1") + "]"), "");
+    // The fuzzer's case: a quad corner at 2e69 next to a sphere at the origin.
+    std::string e = compile_error(near_camera, R"("objects": [)" + sphere("[0,0,0]", "1") +
+                                                   R"(, {"type": "quad", "q": [2e69,0,0], "u": [1,0,0], "v": [0,1,0], "material": 0}])");
+    EXPECT_NE(e.find("group 'root': its objects reach 2e+69 from the group's centre; at most 1e+18 is supported"), std::string::npos) << e;
+    // Two groups each compact, placed 1e30 apart by a translation.
+    e = compile_error(near_camera, R"("groups": [{"name": "ball", "objects": [)" + sphere("[0,0,0]", "1") +
+                                       R"(]}], "instances": [{"group": "ball"}, {"group": "ball", "transform": [{"translate": [1e30,0,0]}]}])");
+    EXPECT_NE(e.find("scene: instances place objects 1e+30 from the scene's centre"), std::string::npos) << e;
+    // A scale that blows a unit sphere up to 1e25.
+    e = compile_error(near_camera, R"("groups": [{"name": "ball", "objects": [)" + sphere("[0,0,0]", "1") +
+                                       R"(]}], "instances": [{"group": "ball", "transform": [{"scale": [1e25,1e25,1e25]}]}])");
+    EXPECT_NE(e.find("scene: instances place objects 1e+25"), std::string::npos) << e;
+    // A camera 1e20 away from everything.
+    e = compile_error(R"({"look_from": [0,0,1e20], "look_at": [0,0,0], "vfov": 40})", R"("objects": [)" + sphere("[0,0,0]", "1") + "]");
+    EXPECT_NE(e.find("camera: look_from lies 1e+20 from the scene's centre"), std::string::npos) << e;
+    // A plane through a point at 1e19.
+    e = compile_error(near_camera, R"("objects": [{"type": "plane", "point": [0,1e19,0], "normal": [0,1,0], "material": 0}])");
+    EXPECT_NE(e.find("object 0: plane point lies 1e+19 from the scene's centre"), std::string::npos) << e;
+}

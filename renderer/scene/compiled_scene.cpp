@@ -2,6 +2,7 @@
 
 #include "math/rng.h"
 
+#include <cstdio>
 #include <functional>
 #include <map>
 
@@ -567,6 +568,25 @@ DVec3 working_origin(const DBounds& b) {
     return glm::round(centre / step) * step;
 }
 
+/// The largest coordinate distance from `origin` to the bounds; NaN when a bound is NaN, so that a caller's
+/// `!(reach <= limit)` refuses it.
+double farthest(const DBounds& b, DVec3 origin) {
+    double m = 0.0;
+    for (DVec3 p : {b.lower, b.upper})
+        for (int k = 0; k < 3; ++k) {
+            double d = std::fabs(p[k] - origin[k]);
+            if (std::isnan(d)) return d;
+            m = std::fmax(m, d);
+        }
+    return m;
+}
+
+std::string format_reach(double d) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%.3g", d);
+    return buffer;
+}
+
 /// The bounds in a group's own space of one object's shape (planes have none).
 void expand_bounds(DBounds& b, const Shape& shape) {
     std::visit(
@@ -610,7 +630,7 @@ public:
         if (!check_expansion()) return Error{m_error};
         m_visiting.assign(s.groups.size(), false);
         if (!collect(0, DTransform{}, 0)) return Error{m_error};
-        place_everything();
+        if (!place_everything()) return Error{m_error};
 
         std::vector<Aabb> instance_bounds;
         for (const InstancePrim& inst : m_out.instances) {
@@ -842,6 +862,12 @@ private:
                 if (object.density > 0.0f) m_out.features.media = true;
             }
             info.origin = m_options.recentre ? working_origin(info.bounds) : DVec3(0.0);
+            if (info.has_bounded) {
+                double reach = farthest(info.bounds, info.origin);
+                if (!(reach <= max_coordinate))
+                    return fail(group_where + ": its objects reach " + format_reach(reach) +
+                                " from the group's centre; at most 1e+18 is supported (single precision)");
+            }
             // Boxes are kept in float relative to the group's origin: one too thin to survive that rounding is
             // refused rather than rendered as something else.
             for (size_t i = 0; i < group.objects.size(); ++i)
@@ -874,7 +900,7 @@ private:
 
     /// Chooses the render origin from the world bounds of every placement, then builds each group's BLAS
     /// (once, around the group's own origin), its instances in render space and the planes.
-    void place_everything() {
+    bool place_everything() {
         DBounds world;
         for (const Placement& pl : m_placements) {
             const GroupInfo& info = m_group_info[pl.group];
@@ -888,6 +914,17 @@ private:
         }
         // Planes are unbounded and take no part: a scene of planes alone renders about the world origin.
         m_out.render_origin = m_options.recentre ? working_origin(world) : DVec3(0.0);
+        if (!world.empty()) {
+            double reach = farthest(world, m_out.render_origin);
+            if (!(reach <= max_coordinate))
+                return fail("scene: instances place objects " + format_reach(reach) +
+                            " from the scene's centre; at most 1e+18 is supported (single precision)");
+        }
+        DBounds eye;
+        eye.expand(m_scene.camera.look_from);
+        if (double reach = farthest(eye, m_out.render_origin); !(reach <= max_coordinate))
+            return fail("camera: look_from lies " + format_reach(reach) +
+                        " from the scene's centre; at most 1e+18 is supported (single precision)");
         for (Texture& t : m_out.textures) {
             size_t i = static_cast<size_t>(&t - m_out.textures.data());
             const TextureDesc& desc = m_scene.textures[i];
@@ -905,7 +942,13 @@ private:
                 const auto* plane = std::get_if<PlaneShape>(&group.objects[i].shape);
                 if (!plane) continue;
                 PlanePrim p;
-                p.plane.point = to_float(render_from_group.point(plane->point));
+                DVec3 point = render_from_group.point(plane->point);
+                DBounds at;
+                at.expand(point);
+                if (double reach = farthest(at, DVec3(0.0)); !(reach <= max_coordinate))
+                    return fail("group '" + group.name + "' object " + std::to_string(i) + ": plane point lies " +
+                                format_reach(reach) + " from the scene's centre; at most 1e+18 is supported (single precision)");
+                p.plane.point = to_float(point);
                 p.plane.normal = to_float(glm::normalize(render_from_group.normal(DVec3(plane->normal))));
                 p.axis = plane_axis(p.plane);
                 Frame frame = Frame::from_normal(p.plane.normal);
@@ -929,6 +972,7 @@ private:
             inst.identity = inst.world_from_object.is_identity();
             m_out.instances.push_back(inst);
         }
+        return true;
     }
 
     /// One group's bounded objects as primitives in float coordinates relative to `origin`, under a BVH.

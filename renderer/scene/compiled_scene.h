@@ -217,6 +217,11 @@ public:
     Memory memory() const;
 };
 
+/// How far, in any coordinate, geometry and the camera may lie from the centre the compiler measures the
+/// scene from (and a group's objects from the group's own centre). Beyond it, squared distances overflow
+/// single precision (3.4e38) and intersections give infinities; such a scene is refused at compile time.
+inline constexpr double max_coordinate = 1e18;
+
 /// Validates a scene description and builds its render-side form. Fails with a message naming the object
 /// and the problem (bad index, non-finite or degenerate shape, medium with an open boundary, ...). A texture
 /// file that cannot be read is not an error: it is replaced by a magenta checker and a warning.
