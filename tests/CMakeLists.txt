@@ -40,12 +40,12 @@ gtest_discover_tests(glint_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The viewer against the headless renderer, in a real window under Xvfb.
 if(GLINT_HAVE_VIEWER_DEPS)
-  find_program(GLINT_XVFB_RUN xvfb-run REQUIRED)
+  find_program(GLINT_XVFB Xvfb REQUIRED)
   foreach(scene cover cornell-smoke)
     add_test(NAME Viewer.MatchesRender.${scene}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/viewer_matches_render.sh $<TARGET_FILE:glint> ${CMAKE_CURRENT_BINARY_DIR}/tmp ${scene})
     # Mesa's and X's own allocations are not ours to leak-check; everything else stays under the sanitizers.
-    # One at a time: two `xvfb-run -a` starting together can pick the same display number.
+    # One at a time: two software-GL viewers at once would each get half the CPU they are timed with.
     set_tests_properties(Viewer.MatchesRender.${scene} PROPERTIES TIMEOUT 300 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0"
                          RESOURCE_LOCK xvfb)
   endforeach()

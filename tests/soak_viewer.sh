@@ -12,7 +12,7 @@ seconds=$2
 work=${3:-$(mktemp -d)}
 mkdir -p "$work"
 rm -f "$work"/imgui.ini
-xvfb-run -a -s "-screen 0 1280x900x24" bash -s "$glint" "$seconds" "$work" <<'INNER'
+"$(dirname "$0")/with_xvfb.sh" 1280x900x24 bash -s "$glint" "$seconds" "$work" <<'INNER'
 set -euo pipefail
 glint=$1 seconds=$2 work=$3
 cd "$work"  # screenshots, saved scenes and imgui.ini land here

@@ -8,7 +8,7 @@ scene=$3
 mkdir -p "$out"
 rm -f "$out/viewer-$scene".* "$out/render-$scene".*
 for ext in png pfm; do
-  xvfb-run -a -s "-screen 0 640x480x24" "$glint" --scene "$scene" --size 96x72 --seed 11 --threads 2 \
+  "$(dirname "$0")/with_xvfb.sh" 640x480x24 "$glint" --scene "$scene" --size 96x72 --seed 11 --threads 2 \
     --exit-after-spp 5 --screenshot "$out/viewer-$scene.$ext"
   "$glint" render --scene "$scene" --width 96 --height 72 --seed 11 --spp 5 --threads 1 --out "$out/render-$scene.$ext"
   cmp "$out/viewer-$scene.$ext" "$out/render-$scene.$ext"

@@ -8,7 +8,7 @@ glint=$1
 out=$2/viewer-saves-edits
 rm -rf "$out"
 mkdir -p "$out"
-xvfb-run -a -s "-screen 0 1024x768x24" bash -s "$glint" "$out" <<'INNER'
+"$(dirname "$0")/with_xvfb.sh" 1024x768x24 bash -s "$glint" "$out" <<'INNER'
 set -euo pipefail
 glint=$1
 out=$2
