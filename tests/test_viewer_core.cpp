@@ -2,11 +2,17 @@
 #include "test_util.h"
 
 #include "scene/builtin_scenes.h"
+#include "film/image_io.h"
 #include "viewer/camera_controller.h"
+#include "viewer/file_writer.h"
 #include "viewer/render_worker.h"
 #include "viewer/screenshot_name.h"
 
+#include <atomic>
 #include <chrono>
+#include <fstream>
+#include <mutex>
+#include <stdexcept>
 #include <thread>
 
 using namespace glint;
@@ -187,4 +193,62 @@ TEST(RenderWorker, SurvivesAStormOfEditsAndEndsWithExactlyTheLastJobsImage) {
     ASSERT_TRUE(render_pass(pool, expected, make_camera(job.camera, 48, 48), job.settings, state, 4));
     ASSERT_TRUE(frame.rgb);
     EXPECT_EQ(*frame.rgb, state.film.linear_rgb());
+}
+
+TEST(FileWriter, RunsWritesInOrderOffTheCallersThreadAndFinishesThemAllOnDestruction) {
+    std::vector<int> order;
+    std::mutex order_mutex;
+    std::atomic<bool> release{false};
+    std::thread::id caller = std::this_thread::get_id(), writer_thread;
+    std::string file = glint::test::temp_path("file-writer-last.txt");
+    std::remove(file.c_str());
+    {
+        FileWriter writer;
+        // The first job blocks until released: the caller is not held up by it.
+        uint64_t first = writer.write("slow", [&]() -> Status {
+            writer_thread = std::this_thread::get_id();
+            while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+            std::lock_guard lock(order_mutex);
+            order.push_back(1);
+            return Ok{};
+        });
+        EXPECT_EQ(first, 1u);
+        uint64_t failing = writer.write("failing", []() -> Status { return Error{"disk full"}; });
+        writer.write("thrower", []() -> Status { throw std::runtime_error("boom"); });
+        EXPECT_TRUE(writer.take_done().empty());  // nothing has finished while the first job waits
+        EXPECT_EQ(writer.pending(), 3u);
+        release = true;
+        FileWriter::Done d = writer.wait(failing);
+        EXPECT_EQ(d.what, "failing");
+        EXPECT_FALSE(d.status.ok());
+        EXPECT_EQ(d.status.error(), "disk full");
+        EXPECT_NE(writer_thread, caller);
+        for (int i = 2; i <= 50; ++i)
+            writer.write("n", [&, i]() -> Status {
+                std::lock_guard lock(order_mutex);
+                order.push_back(i);
+                return Ok{};
+            });
+        writer.write("last", [&]() -> Status { return write_file_atomic(file, std::vector<uint8_t>{'o', 'k'}); });
+    }  // the destructor runs whatever is still queued
+    ASSERT_EQ(order.size(), 50u);
+    for (int i = 0; i < 50; ++i) EXPECT_EQ(order[i], i + 1);
+    std::ifstream in(file);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(text, "ok");
+}
+
+TEST(FileWriter, ReportsEachOutcomeOnceWithItsLabel) {
+    FileWriter writer;
+    uint64_t a = writer.write("screenshot", []() -> Status { return Ok{}; });
+    uint64_t b = writer.write("scene", []() -> Status { throw std::runtime_error("bad"); });
+    EXPECT_TRUE(writer.wait(b).status.error().find("scene: bad") != std::string::npos);
+    std::vector<FileWriter::Done> done = writer.take_done();
+    ASSERT_EQ(done.size(), 2u);
+    EXPECT_EQ(done[0].ticket, a);
+    EXPECT_EQ(done[0].what, "screenshot");
+    EXPECT_TRUE(done[0].status.ok());
+    EXPECT_EQ(done[1].ticket, b);
+    EXPECT_TRUE(writer.take_done().empty());
+    EXPECT_EQ(writer.pending(), 0u);
 }

@@ -6,6 +6,7 @@
 #include "scene/builtin_scenes.h"
 #include "sceneio/scene_source.h"
 #include "viewer/camera_controller.h"
+#include "viewer/file_writer.h"
 #include "viewer/render_worker.h"
 #include "viewer/screenshot_name.h"
 
@@ -23,6 +24,7 @@
 #include <ctime>
 #include <algorithm>
 #include <deque>
+#include <map>
 #include <thread>
 
 namespace glint::viewer {
@@ -144,6 +146,7 @@ public:
             ImGui::NewFrame();
 
             bool new_image = update_frame();
+            collect_writes();
             handle_input(dt);
             draw_image();
             draw_panels();
@@ -238,6 +241,7 @@ private:
         job.geometry_or_camera_changed = geometry_or_camera_changed;
         m_job = m_worker.submit(std::move(job));
         m_dirty = true;
+        ++m_edits;
         m_change_time = Clock::now();
         m_first_change_frame_pending = true;
     }
@@ -699,9 +703,13 @@ private:
     }
 
     /// Writes the scene as it is now (camera, materials, densities, render settings) as a JSON scene file,
-    /// through a temporary file and a rename: `glint render` of it gives the image the viewer shows.
-    bool save_scene() {
-        if (m_save_path.empty()) return fail("save: no file name (the field beside the Save button)");
+    /// through a temporary file and a rename, on the writer thread: `glint render` of it gives the image the
+    /// viewer shows. Returns the write's ticket (0 when nothing was queued).
+    uint64_t save_scene() {
+        if (m_save_path.empty()) {
+            fail("save: no file name (the field beside the Save button)");
+            return 0;
+        }
         Scene out = m_scene;
         out.camera = m_camera;
         out.defaults.width = m_settings.width;
@@ -713,12 +721,44 @@ private:
         out.defaults.sampler = sampler_names[static_cast<int>(m_settings.sampler)];
         out.generator = {{"program", std::string("glint ") + GLINT_VERSION}, {"saved_from", m_scene_arg}, {"saved_at", local_timestamp()}};
         std::string text = scene_to_json(out);
-        Status st = write_file_atomic(m_save_path, std::vector<uint8_t>(text.begin(), text.end()));
-        if (!st) return fail("save: " + st.error());
-        m_dirty = false;
-        m_status = "saved the scene to " + m_save_path;
-        std::fprintf(stderr, "glint: %s\n", m_status.c_str());
-        return true;
+        std::string path = m_save_path;
+        uint64_t ticket = m_writer.write("scene", [path, bytes = std::vector<uint8_t>(text.begin(), text.end())]() -> Status {
+            return write_file_atomic(path, bytes);
+        });
+        m_saves[ticket] = {path, m_edits};
+        m_status = "saving the scene to " + path;
+        return ticket;
+    }
+
+    /// What the writer thread finished since the last frame: status line, and the unsaved-edits mark.
+    void collect_writes() {
+        for (FileWriter::Done& d : m_writer.take_done()) finish_write(d);
+    }
+
+    void finish_write(const FileWriter::Done& d) {
+        auto save = m_saves.find(d.ticket);
+        if (save != m_saves.end()) {
+            if (d.status) {
+                // Edits made while the file was being written are not in it.
+                if (save->second.edits == m_edits) m_dirty = false;
+                m_status = "saved the scene to " + save->second.path;
+                std::fprintf(stderr, "glint: %s\n", m_status.c_str());
+            } else {
+                fail("save: " + d.status.error());
+            }
+            m_saves.erase(save);
+            return;
+        }
+        auto shot = m_shots.find(d.ticket);
+        if (shot != m_shots.end()) {
+            if (d.status) {
+                m_status = "saved " + shot->second;
+                std::fprintf(stderr, "glint: %s\n", m_status.c_str());
+            } else {
+                fail("screenshot failed: " + d.status.error());
+            }
+            m_shots.erase(shot);
+        }
     }
 
     /// Asks before quitting with unsaved edits.
@@ -733,9 +773,14 @@ private:
             ImGui::Text("The scene has edits that are not saved.");
             ImGui::Text("Save them to %s?", m_save_path.c_str());
             if (ImGui::Button("Save and quit")) {
-                if (save_scene()) {
-                    m_quit_confirmed = true;
-                    glfwSetWindowShouldClose(m_window, GLFW_TRUE);
+                // Quits only once the file is written: on failure the window stays, with the error shown.
+                if (uint64_t ticket = save_scene()) {
+                    FileWriter::Done d = m_writer.wait(ticket);
+                    collect_writes();
+                    if (d.status) {
+                        m_quit_confirmed = true;
+                        glfwSetWindowShouldClose(m_window, GLFW_TRUE);
+                    }
                 }
                 ImGui::CloseCurrentPopup();
             }
@@ -751,7 +796,8 @@ private:
         }
     }
 
-    /// Writes the current accumulated image as PNG (display exposure) and PFM (linear) beside it.
+    /// Writes the current accumulated image as PNG (display exposure) and PFM (linear) beside it, on the
+    /// writer thread (the pixels are taken now).
     void save_screenshot() {
         if (m_frame.spp == 0 || m_frame.preview_block != 0) {
             m_status = "screenshot: no accumulated sample yet";
@@ -760,11 +806,16 @@ private:
         std::string dir = m_options.screenshot_dir.empty() ? "." : m_options.screenshot_dir;
         std::string png = dir + "/" + screenshot_name(m_scene.name.empty() ? "scene" : m_scene.name, m_frame.spp, local_timestamp());
         std::string pfm = png.substr(0, png.size() - 4) + ".pfm";
-        Status a = save_png(png, m_frame.width, m_frame.height, tonemap_srgb8(*m_frame.rgb, m_exposure),
-                            app::image_provenance(m_scene_arg, m_settings, m_frame.spp, m_dirty));
-        Status b = a ? save_pfm(pfm, m_frame.width, m_frame.height, *m_frame.rgb) : a;
-        m_status = a && b ? "saved " + png + " and .pfm" : "screenshot failed: " + (a ? b.error() : a.error());
-        std::fprintf(stderr, "glint: %s\n", m_status.c_str());
+        int w = m_frame.width, h = m_frame.height;
+        uint64_t ticket = m_writer.write(
+            "screenshot", [png, pfm, w, h, srgb = tonemap_srgb8(*m_frame.rgb, m_exposure), rgb = m_frame.rgb,
+                           text = app::image_provenance(m_scene_arg, m_settings, m_frame.spp, m_dirty)]() -> Status {
+                Status a = save_png(png, w, h, srgb, text);
+                if (!a) return a;
+                return save_pfm(pfm, w, h, *rgb);
+            });
+        m_shots[ticket] = png + " and .pfm";
+        m_status = "saving " + png;
     }
 
     int finish_exit_after_spp() {
@@ -789,6 +840,14 @@ private:
     CompiledScene m_pick;  ///< the UI's own copy, for picking; the worker has another
     std::shared_ptr<CompiledScene> m_render_scene;
     RenderWorker m_worker;
+    FileWriter m_writer;  ///< screenshots and saved scenes, written off the UI thread
+    struct PendingSave {
+        std::string path;
+        uint64_t edits = 0;  ///< m_edits when the scene was taken
+    };
+    std::map<uint64_t, PendingSave> m_saves;  ///< by the writer's ticket
+    std::map<uint64_t, std::string> m_shots;
+    uint64_t m_edits = 0;  ///< counts submitted changes
     CameraController m_controller;
     CameraDesc m_camera;
     RenderSettings m_settings;
