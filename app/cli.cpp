@@ -68,6 +68,7 @@ int run_scenes() {
 int run_render(const RenderOptions& o) {
     Result<ImageFormat> format = image_format_of(o.out);
     if (!format) return usage_error(format.error());
+    if (o.half && *format != ImageFormat::exr) return usage_error("--half: only for .exr output, not " + o.out);
     for (auto [name, value] : {std::pair{"--width", o.width}, {"--height", o.height}, {"--spp", o.spp},
                                {"--depth", o.depth}, {"--threads", o.threads}})
         if (value && *value <= 0) return usage_error(std::string(name) + " must be a positive integer, got " + std::to_string(*value));
@@ -173,6 +174,9 @@ int run_render(const RenderOptions& o) {
     Status saved = *format == ImageFormat::png
                        ? save_png(o.out, settings.width, settings.height, resolve_display(state),
                                   image_provenance(o.scene, settings, state.samples))
+                   : *format == ImageFormat::exr
+                       ? save_exr(o.out, settings.width, settings.height, state.film.linear_rgb(),
+                                  o.half ? ExrPixels::half : ExrPixels::float32)
                        : save_pfm(o.out, settings.width, settings.height, state.film.linear_rgb());
     if (!saved) {
         std::fprintf(stderr, "glint: error: %s\n", saved.error().c_str());

@@ -26,6 +26,7 @@ struct RenderOptions {
     std::optional<double> time;  ///< render until this many seconds have passed (the spp then a cap)
     uint64_t max_instances = uint64_t{1} << 22, max_primitives = uint64_t{1} << 26, max_planes = 4096,
              max_texture_pixels = uint64_t{1} << 26;  ///< ResourceLimits
+    bool half = false;  ///< --half: EXR in 16-bit floats
     bool verbose = false;  ///< --verbose: the scene's memory by part
 };
 

@@ -38,14 +38,15 @@ int main(int argc, char** argv) {
     std::string view_integrator = "nee", view_sampler = "random";
     app.add_option("--integrator", view_integrator, "Viewer: estimator, nee (default) or books");
     app.add_option("--sampler", view_sampler, "Viewer: random (default) or sobol");
-    app.add_option("--screenshot", screenshot, "Viewer: with --exit-after-spp, write the final image here (.png or .pfm)");
+    app.add_option("--screenshot", screenshot, "Viewer: with --exit-after-spp, write the final image here (.png, .exr or .pfm)");
 
     app.add_subcommand("scenes", "List the built-in scenes");
 
     RenderOptions render;
     CLI::App* render_cmd = app.add_subcommand("render", "Render a scene to an image file, without a display");
     render_cmd->add_option("--scene", render.scene, "Built-in scene name or a .json scene file")->required();
-    render_cmd->add_option("--out", render.out, "Output image; .png (8-bit, gamma 2) or .pfm (linear float)")->required();
+    render_cmd->add_option("--out", render.out, "Output image: .png (8-bit, gamma 2), .exr (linear, OpenEXR) or .pfm (linear float)")->required();
+    render_cmd->add_flag("--half", render.half, "Write the .exr in 16-bit half floats (default 32-bit)");
     render_cmd->add_option("--width", render.width, "Image width in pixels (default: the scene's)");
     render_cmd->add_option("--height", render.height, "Image height in pixels (default: from the width and the scene's aspect)");
     render_cmd->add_option("--spp", render.spp, "Samples per pixel (default: the scene's)");

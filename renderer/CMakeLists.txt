@@ -30,7 +30,7 @@ target_compile_features(glint_renderer PUBLIC cxx_std_20)
 target_include_directories(glint_renderer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(glint_renderer
   PUBLIC glint::glm glint::threads glint::sanitize glint::arch
-  PRIVATE glint::stb glint::json glint::warnings)
+  PRIVATE glint::stb glint::json glint::tinyexr glint::warnings)
 
 # The Embree backend: one more translation unit, and the define that tells the rest of the code it exists.
 if(GLINT_HAVE_EMBREE)

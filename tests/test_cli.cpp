@@ -457,3 +457,37 @@ TEST(Limits, HostileTextureAndSceneFilesAreRefusedBeforeTheyAreRead) {
     expect_refused("render --scene /dev/zero --out " + out, "/dev/zero: not a regular file, so not a scene file");
     EXPECT_FALSE(exists(out));
 }
+
+TEST(Cli, RenderWritesExrThatReadsBackEqualToThePfmOfTheSameRender) {
+    std::string exr = temp_path("exr-out.exr"), half = temp_path("exr-half.exr"), pfm = temp_path("exr-out.pfm");
+    for (const std::string& f : {exr, half, pfm}) std::remove(f.c_str());
+    std::string common = "render --scene cornell-smoke --width 40 --height 30 --spp 6 --seed 5 --out ";
+    ASSERT_EQ(run_glint(common + exr).status, 0);
+    ASSERT_EQ(run_glint(common + half + " --half").status, 0);
+    ASSERT_EQ(run_glint(common + pfm).status, 0);
+    EXPECT_EQ(read_file(exr).substr(0, 4), std::string("\x76\x2f\x31\x01", 4));  // OpenEXR's magic number
+    glint::Result<glint::FloatImage> a = glint::load_exr(exr), h = glint::load_exr(half), b = glint::load_pfm(pfm);
+    ASSERT_TRUE(a.ok()) << a.error();
+    ASSERT_TRUE(h.ok()) << h.error();
+    ASSERT_TRUE(b.ok()) << b.error();
+    EXPECT_EQ(a->width, 40);
+    EXPECT_EQ(a->height, 30);
+    EXPECT_EQ(a->rgb, b->rgb);  // float EXR: bit for bit
+    ASSERT_EQ(h->rgb.size(), b->rgb.size());
+    float worst = 0.0f, brightest = 0.0f;
+    for (size_t i = 0; i < b->rgb.size(); ++i) {
+        brightest = std::max(brightest, b->rgb[i]);
+        if (b->rgb[i] > 1e-4f) worst = std::max(worst, std::fabs(h->rgb[i] - b->rgb[i]) / b->rgb[i]);
+    }
+    EXPECT_GT(brightest, 0.1f);  // a picture, not a black frame
+    EXPECT_LE(worst, 1.0f / 1024.0f);  // half: 11 significant bits
+    EXPECT_GT(read_file(exr).size(), read_file(half).size());
+    // Bad input: --half without .exr, an unknown extension, an unreadable EXR.
+    expect_usage_error(common + pfm + " --half", "--half: only for .exr output", pfm);
+    expect_usage_error("render --scene cornell-box --out " + temp_path("x.tiff"), "unknown image extension (use .png, .exr or .pfm)",
+                       temp_path("x.tiff"));
+    write_file(temp_path("broken.exr"), "not an exr");
+    glint::Result<glint::FloatImage> broken = glint::load_exr(temp_path("broken.exr"));
+    ASSERT_FALSE(broken.ok());
+    EXPECT_NE(broken.error().find("broken.exr: cannot read EXR"), std::string::npos) << broken.error();
+}

@@ -679,7 +679,7 @@ private:
             {"click", "select the object under the cursor"},
             {"Ctrl + click", "focus on the surface under the cursor"},
             {"R", "reset to the scene's camera"},
-            {"F12", "save a screenshot (PNG and PFM)"},
+            {"F12", "save a screenshot (PNG and linear EXR)"},
             {"F1 or ?", "show or hide this help"},
             {"Ctrl + Q", "quit"},
         };
@@ -796,7 +796,7 @@ private:
         }
     }
 
-    /// Writes the current accumulated image as PNG (display exposure) and PFM (linear) beside it, on the
+    /// Writes the current accumulated image as PNG (display exposure) and EXR (linear) beside it, on the
     /// writer thread (the pixels are taken now).
     void save_screenshot() {
         if (m_frame.spp == 0 || m_frame.preview_block != 0) {
@@ -805,16 +805,16 @@ private:
         }
         std::string dir = m_options.screenshot_dir.empty() ? "." : m_options.screenshot_dir;
         std::string png = dir + "/" + screenshot_name(m_scene.name.empty() ? "scene" : m_scene.name, m_frame.spp, local_timestamp());
-        std::string pfm = png.substr(0, png.size() - 4) + ".pfm";
+        std::string exr = png.substr(0, png.size() - 4) + ".exr";
         int w = m_frame.width, h = m_frame.height;
         uint64_t ticket = m_writer.write(
-            "screenshot", [png, pfm, w, h, srgb = tonemap_srgb8(*m_frame.rgb, m_exposure), rgb = m_frame.rgb,
+            "screenshot", [png, exr, w, h, srgb = tonemap_srgb8(*m_frame.rgb, m_exposure), rgb = m_frame.rgb,
                            text = app::image_provenance(m_scene_arg, m_settings, m_frame.spp, m_dirty)]() -> Status {
                 Status a = save_png(png, w, h, srgb, text);
                 if (!a) return a;
-                return save_pfm(pfm, w, h, *rgb);
+                return save_exr(exr, w, h, *rgb);
             });
-        m_shots[ticket] = png + " and .pfm";
+        m_shots[ticket] = png + " and .exr";
         m_status = "saving " + png;
     }
 
@@ -824,6 +824,7 @@ private:
         Status s = *format == ImageFormat::png
                        ? save_png(m_options.screenshot, m_frame.width, m_frame.height, tonemap_srgb8(*m_frame.rgb, m_exposure),
                                   app::image_provenance(m_scene_arg, m_settings, m_frame.spp, m_dirty))
+                   : *format == ImageFormat::exr ? save_exr(m_options.screenshot, m_frame.width, m_frame.height, *m_frame.rgb)
                        : save_pfm(m_options.screenshot, m_frame.width, m_frame.height, *m_frame.rgb);
         if (!s) {
             std::fprintf(stderr, "glint: error: %s\n", s.error().c_str());

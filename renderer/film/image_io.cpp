@@ -1,11 +1,13 @@
 #include "film/image_io.h"
 
 #include <stb_image_write.h>
+#include <tinyexr.h>
 
 #include <algorithm>
 #include <bit>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <unistd.h>
@@ -30,7 +32,8 @@ Result<ImageFormat> image_format_of(const std::string& path) {
     std::string ext = lowercase_extension(path);
     if (ext == "png") return ImageFormat::png;
     if (ext == "pfm") return ImageFormat::pfm;
-    return Error{path + ": unknown image extension (use .png or .pfm)"};
+    if (ext == "exr") return ImageFormat::exr;
+    return Error{path + ": unknown image extension (use .png, .exr or .pfm)"};
 }
 
 Status check_writable(const std::string& path) {
@@ -168,6 +171,85 @@ Result<FloatImage> load_pfm(const std::string& path) {
     for (int y = 0; y < image.height; ++y)
         std::copy_n(raw.data() + row * (image.height - 1 - y), row, image.rgb.data() + row * y);
     return image;
+}
+
+namespace {
+
+/// tinyexr's error text, freed; "unknown error" when it gave none.
+std::string exr_error(const char* err) {
+    std::string text = err ? err : "unknown error";
+    if (err) FreeEXRErrorMessage(err);
+    return text;
+}
+
+}  // namespace
+
+Status save_exr(const std::string& path, int width, int height, const std::vector<float>& rgb, ExrPixels pixels) {
+    if (width <= 0 || height <= 0 || rgb.size() != static_cast<size_t>(width) * height * 3)
+        return Error{path + ": no image to write"};
+    // EXR keeps channels apart and by name; readers expect them sorted, so B, G, R.
+    size_t n = static_cast<size_t>(width) * height;
+    std::vector<float> planes[3];
+    for (int c = 0; c < 3; ++c) {
+        planes[c].resize(n);
+        for (size_t i = 0; i < n; ++i) planes[c][i] = rgb[i * 3 + (2 - c)];
+    }
+    float* pointers[3] = {planes[0].data(), planes[1].data(), planes[2].data()};
+    EXRImage image;
+    InitEXRImage(&image);
+    image.num_channels = 3;
+    image.images = reinterpret_cast<unsigned char**>(pointers);
+    image.width = width;
+    image.height = height;
+    EXRHeader header;
+    InitEXRHeader(&header);
+    header.num_channels = 3;
+    EXRChannelInfo channels[3] = {};
+    const char* names[3] = {"B", "G", "R"};
+    int pixel_types[3], requested[3];
+    for (int c = 0; c < 3; ++c) {
+        std::snprintf(channels[c].name, sizeof channels[c].name, "%s", names[c]);
+        pixel_types[c] = TINYEXR_PIXELTYPE_FLOAT;
+        requested[c] = pixels == ExrPixels::half ? TINYEXR_PIXELTYPE_HALF : TINYEXR_PIXELTYPE_FLOAT;
+    }
+    header.channels = channels;
+    header.pixel_types = pixel_types;
+    header.requested_pixel_types = requested;
+    header.compression_type = TINYEXR_COMPRESSIONTYPE_ZIP;
+    unsigned char* memory = nullptr;
+    const char* err = nullptr;
+    size_t size = SaveEXRImageToMemory(&image, &header, &memory, &err);
+    if (size == 0 || !memory) return Error{path + ": cannot encode EXR: " + exr_error(err)};
+    std::vector<uint8_t> bytes(memory, memory + size);
+    std::free(memory);
+    return write_file_atomic(path, bytes);
+}
+
+Result<FloatImage> load_exr(const std::string& path) {
+    float* rgba = nullptr;
+    int width = 0, height = 0;
+    const char* err = nullptr;
+    if (LoadEXR(&rgba, &width, &height, path.c_str(), &err) != TINYEXR_SUCCESS) {
+        std::free(rgba);
+        return Error{path + ": cannot read EXR: " + exr_error(err)};
+    }
+    FloatImage image;
+    image.width = width;
+    image.height = height;
+    size_t n = static_cast<size_t>(width) * height;
+    image.rgb.resize(n * 3);
+    for (size_t i = 0; i < n; ++i)
+        for (int c = 0; c < 3; ++c) image.rgb[i * 3 + c] = rgba[i * 4 + c];
+    std::free(rgba);
+    return image;
+}
+
+Result<FloatImage> load_float_image(const std::string& path) {
+    Result<ImageFormat> format = image_format_of(path);
+    if (!format) return Error{format.error()};
+    if (*format == ImageFormat::pfm) return load_pfm(path);
+    if (*format == ImageFormat::exr) return load_exr(path);
+    return Error{path + ": a reference image must be linear: .exr or .pfm"};
 }
 
 }  // namespace glint

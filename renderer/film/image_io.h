@@ -11,9 +11,9 @@
 
 namespace glint {
 
-enum class ImageFormat { png, pfm };
+enum class ImageFormat { png, pfm, exr };
 
-/// The format a path's extension names (.png or .pfm, any case), or an error naming the path.
+/// The format a path's extension names (.png, .pfm or .exr, any case), or an error naming the path.
 Result<ImageFormat> image_format_of(const std::string& path);
 
 /// Checks, before any long render, that a file can be created at `path` (the folder exists and is writable).
@@ -39,5 +39,13 @@ struct FloatImage {
 };
 /// Reads a 3-channel PFM of either byte order.
 Result<FloatImage> load_pfm(const std::string& path);
+
+/// Linear RGB as OpenEXR (channels R, G, B; ZIP compression) in 32-bit float or 16-bit half.
+enum class ExrPixels { float32, half };
+Status save_exr(const std::string& path, int width, int height, const std::vector<float>& rgb, ExrPixels pixels = ExrPixels::float32);
+/// Reads an OpenEXR image's R, G and B (tinyexr: a missing channel reads as 0; alpha is dropped).
+Result<FloatImage> load_exr(const std::string& path);
+/// A linear image by its extension: .exr or .pfm.
+Result<FloatImage> load_float_image(const std::string& path);
 
 }  // namespace glint
