@@ -3,6 +3,7 @@
 # The viewer's logic that needs no window (camera controller, render worker, names): tested without a display.
 add_library(glint_viewer_core STATIC
   viewer/camera_controller.cpp
+  viewer/config_dir.cpp
   viewer/file_writer.cpp
   viewer/render_worker.cpp
   viewer/screenshot_name.cpp

@@ -55,4 +55,10 @@ if(GLINT_HAVE_VIEWER_DEPS)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/viewer_saves_edits.sh $<TARGET_FILE:glint> ${CMAKE_CURRENT_BINARY_DIR}/tmp)
   set_tests_properties(Viewer.SavesEditsThatRenderTheSame PROPERTIES TIMEOUT 600 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0"
                        RESOURCE_LOCK xvfb)
+  # Open a broken file, edit a material, undo: the viewer's image is the unedited scene's, bit for bit, and
+  # nothing is written into its working folder.
+  add_test(NAME Viewer.UndoRestoresTheExactImage
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/viewer_undo.sh $<TARGET_FILE:glint> ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+  set_tests_properties(Viewer.UndoRestoresTheExactImage PROPERTIES TIMEOUT 600 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0"
+                       RESOURCE_LOCK xvfb)
 endif()

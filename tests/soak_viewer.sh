@@ -11,11 +11,11 @@ glint=$(realpath "$1")
 seconds=$2
 work=${3:-$(mktemp -d)}
 mkdir -p "$work"
-rm -f "$work"/imgui.ini
+export XDG_CONFIG_HOME="$work/config"  # the viewer's settings stay in the test's folder
 "$(dirname "$0")/with_xvfb.sh" 1280x900x24 bash -s "$glint" "$seconds" "$work" <<'INNER'
 set -euo pipefail
 glint=$1 seconds=$2 work=$3
-cd "$work"  # screenshots, saved scenes and imgui.ini land here
+cd "$work"  # screenshots and saved scenes land here
 "$glint" --scene cover --size 960x600 --threads 2 > viewer.log 2>&1 &
 pid=$!
 for _ in $(seq 100); do xdotool search --name '^Glint$' > /dev/null 2>&1 && break; sleep 0.1; done

@@ -4,6 +4,8 @@
 #include "scene/builtin_scenes.h"
 #include "film/image_io.h"
 #include "viewer/camera_controller.h"
+#include "viewer/config_dir.h"
+#include "viewer/edit_history.h"
 #include "viewer/file_writer.h"
 #include "viewer/render_worker.h"
 #include "viewer/screenshot_name.h"
@@ -251,4 +253,50 @@ TEST(FileWriter, ReportsEachOutcomeOnceWithItsLabel) {
     EXPECT_EQ(done[1].ticket, b);
     EXPECT_TRUE(writer.take_done().empty());
     EXPECT_EQ(writer.pending(), 0u);
+}
+
+TEST(ConfigDir, FollowsTheXdgRules) {
+    EXPECT_EQ(config_dir("/x/cfg", "/home/u"), "/x/cfg/glint");
+    EXPECT_EQ(config_dir(nullptr, "/home/u"), "/home/u/.config/glint");
+    EXPECT_EQ(config_dir("", "/home/u"), "/home/u/.config/glint");
+    EXPECT_EQ(config_dir("relative/cfg", "/home/u"), "/home/u/.config/glint");  // XDG: relative paths are ignored
+    EXPECT_EQ(config_dir(nullptr, nullptr), "");
+}
+
+TEST(EditHistory, OneStepPerFinishedEditUndoRedoAndAtLeastAHundredSteps) {
+    EditHistory<int> h;
+    h.reset(0);
+    EXPECT_FALSE(h.undo(0).has_value());
+    // A drag: many states while editing, one step when it ends.
+    for (int v = 1; v <= 10; ++v) EXPECT_FALSE(h.observe(v, true));
+    EXPECT_TRUE(h.observe(10, false));
+    EXPECT_FALSE(h.observe(10, false));  // no change, no step
+    EXPECT_EQ(h.undo_steps(), 1u);
+    EXPECT_TRUE(h.observe(20, false));
+    EXPECT_EQ(h.undo(20), std::optional<int>(10));
+    EXPECT_EQ(h.undo(10), std::optional<int>(0));
+    EXPECT_FALSE(h.undo(0).has_value());
+    EXPECT_EQ(h.redo(0), std::optional<int>(10));
+    EXPECT_EQ(h.redo(10), std::optional<int>(20));
+    EXPECT_FALSE(h.redo(20).has_value());
+    // A new edit after an undo drops the redo steps.
+    EXPECT_EQ(h.undo(20), std::optional<int>(10));
+    EXPECT_TRUE(h.observe(15, false));
+    EXPECT_FALSE(h.redo(15).has_value());
+    // A change undone before it was observed (Ctrl+Z right after a click) is undone, not skipped.
+    EXPECT_EQ(h.undo(99), std::optional<int>(15));
+    // 150 steps: every one of the last 150 comes back, in order.
+    h.reset(0);
+    for (int v = 1; v <= 150; ++v) EXPECT_TRUE(h.observe(v, false));
+    for (int v = 149; v >= 0; --v) EXPECT_EQ(h.undo(v + 1), std::optional<int>(v));
+    EXPECT_GE(h.max_steps(), 100u);
+    // Beyond the limit the oldest go.
+    EditHistory<int> small(3);
+    small.reset(0);
+    for (int v = 1; v <= 5; ++v) small.observe(v, false);
+    EXPECT_EQ(small.undo_steps(), 3u);
+    EXPECT_EQ(small.undo(5), std::optional<int>(4));
+    EXPECT_EQ(small.undo(4), std::optional<int>(3));
+    EXPECT_EQ(small.undo(3), std::optional<int>(2));
+    EXPECT_FALSE(small.undo(2).has_value());
 }

@@ -6,6 +6,7 @@ glint=$1
 out=$2
 scene=$3
 mkdir -p "$out"
+export XDG_CONFIG_HOME="$out/config"  # the viewer's settings stay in the test's folder
 rm -f "$out/viewer-$scene".* "$out/render-$scene".*
 for ext in png pfm; do
   "$(dirname "$0")/with_xvfb.sh" 640x480x24 "$glint" --scene "$scene" --size 96x72 --seed 11 --threads 2 \

@@ -8,28 +8,25 @@ glint=$1
 out=$2/viewer-saves-edits
 rm -rf "$out"
 mkdir -p "$out"
+export XDG_CONFIG_HOME="$out/config"  # the viewer's settings stay in the test's folder
 "$(dirname "$0")/with_xvfb.sh" 1024x768x24 bash -s "$glint" "$out" <<'INNER'
 set -euo pipefail
 glint=$1
 out=$2
-cd "$out"  # a folder without an imgui.ini, so that the panel is where a first start puts it
-# 600x500, so the panel starts folded (a scripted run); one thread, so that the edits come well before 32 spp.
+cd "$out"
+# 600x500, a scripted run (the panel starts hidden); one thread, so that the edits come well before 32 spp.
 "$glint" --scene cornell-box --size 600x500 --threads 1 --exit-after-spp 32 --screenshot "$out/viewer.pfm" \
   --screenshot-dir "$out" > "$out/viewer.log" 2>&1 &
 pid=$!
 for _ in $(seq 100); do xdotool search --name '^Glint$' > /dev/null 2>&1 && break; sleep 0.1; done
 sleep 1
-xdotool mousemove 360 400 click 1    # the short box, in the picture: selected
+xdotool mousemove 357 378 click 1    # the short box, in the picture: selected
 sleep 0.4
-xdotool mousemove 20 19 click 1      # unfold the panel
+xdotool key F2                       # show the panel (a scripted run starts with it hidden)
 sleep 0.4
-xdotool mousemove 60 46 click 1      # fold "Scene"
-sleep 0.3
-xdotool mousemove 60 69 click 1      # fold "Camera": "Object and material" comes up
+xdotool mousemove 50 369 click 1     # the material's type
 sleep 0.4
-xdotool mousemove 137 132 click 1    # the material's type
-sleep 0.4
-xdotool mousemove 40 173 click 1     # metal
+xdotool mousemove 30 410 click 1     # metal
 sleep 0.4
 xdotool key ctrl+s
 wait "$pid"

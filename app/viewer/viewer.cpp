@@ -2,10 +2,13 @@
 
 #include "film/image_io.h"
 #include "provenance.h"
+#include "render/error_bench.h"
 #include "sceneio/scene_json.h"
 #include "scene/builtin_scenes.h"
 #include "sceneio/scene_source.h"
 #include "viewer/camera_controller.h"
+#include "viewer/config_dir.h"
+#include "viewer/edit_history.h"
 #include "viewer/file_writer.h"
 #include "viewer/render_worker.h"
 #include "viewer/screenshot_name.h"
@@ -43,6 +46,19 @@ std::string local_timestamp() {
     return buf;
 }
 
+/// Everything an edit in the viewer can change, as undo and redo keep it.
+struct EditState {
+    CameraDesc camera;
+    std::vector<Material> materials;
+    std::vector<Texture> textures;  ///< the editable values of the scene's textures
+    std::vector<float> densities;  ///< of every object, group by group
+    RenderSettings settings;
+    int spp_target = 0;
+    bool adaptive = false;
+    float noise_target = 0.02f;
+    bool operator==(const EditState&) const = default;
+};
+
 class Viewer {
 public:
     Viewer(const ViewerOptions& options, GLFWwindow* window) : m_options(options), m_window(window) {
@@ -53,6 +69,9 @@ public:
         m_settings.sampler = options.sampler;
         m_threads = options.threads > 0 ? options.threads : ThreadPool::hardware_threads();
         m_spp_target = options.exit_after_spp;
+        // Scripted runs and narrow windows start with the panel hidden (F2 shows it), so the picture has the room.
+        m_show_panel = options.exit_after_spp == 0 && options.width >= 640;
+        m_panel_width = std::clamp(options.width * 0.4f, 280.0f, 420.0f);
         glfwSetWindowUserPointer(window, this);  // for on_key
         glfwSetWindowCloseCallback(window, [](GLFWwindow* w) {
             // The window manager's close button: with unsaved edits, ask first.
@@ -64,7 +83,8 @@ public:
         });
         glGenTextures(1, &m_image_texture);
         glGenTextures(1, &m_overlay_texture);
-        for (GLuint t : {m_image_texture, m_overlay_texture}) {
+        glGenTextures(1, &m_ref_texture);
+        for (GLuint t : {m_image_texture, m_overlay_texture, m_ref_texture}) {
             glBindTexture(GL_TEXTURE_2D, t);
             glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
             glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);  // preview blocks stay crisp
@@ -77,6 +97,7 @@ public:
         glfwSetWindowUserPointer(m_window, nullptr);
         glDeleteTextures(1, &m_image_texture);
         glDeleteTextures(1, &m_overlay_texture);
+        glDeleteTextures(1, &m_ref_texture);
     }
 
     /// Loads a scene and starts rendering it; on failure keeps the current one and says why.
@@ -110,6 +131,7 @@ public:
         m_scene_shown = false;
         submit(true);
         m_dirty = false;  // nothing edited yet
+        m_history.reset(capture());
         std::string dir = m_options.screenshot_dir.empty() ? "." : m_options.screenshot_dir;
         m_save_path = dir + "/" + (m_scene.name.empty() ? std::string("scene") : m_scene.name) + "-edited.json";
         return true;
@@ -127,6 +149,8 @@ public:
         if (auto* self = viewer) {
             if (key == GLFW_KEY_Q && (mods & GLFW_MOD_CONTROL)) self->m_quit_requested = true;
             if (key == GLFW_KEY_S && (mods & GLFW_MOD_CONTROL)) self->m_save_requested = true;
+            if (key == GLFW_KEY_Z && (mods & GLFW_MOD_CONTROL)) (mods & GLFW_MOD_SHIFT ? self->m_redo_requested : self->m_undo_requested) = true;
+            if (key == GLFW_KEY_Y && (mods & GLFW_MOD_CONTROL)) self->m_redo_requested = true;
             // A key pressed with Ctrl is a shortcut, never a step of the camera (Ctrl+S is not "back").
             if (!(mods & GLFW_MOD_CONTROL)) self->m_pressed_keys.push_back(key);
         }
@@ -150,6 +174,7 @@ public:
             handle_input(dt);
             draw_image();
             draw_panels();
+            update_history();
             if (m_show_help) draw_help();
             draw_quit_dialog();
             draw_status();
@@ -246,6 +271,58 @@ private:
         m_first_change_frame_pending = true;
     }
 
+    EditState capture() const {
+        EditState e;
+        e.camera = m_camera;
+        for (const MaterialDesc& m : m_scene.materials) e.materials.push_back(m.params);
+        for (const TextureDesc& t : m_scene.textures) e.textures.push_back(t.params);
+        for (const Group& g : m_scene.groups)
+            for (const Object& o : g.objects) e.densities.push_back(o.density);
+        e.settings = m_settings;
+        e.spp_target = m_spp_target;
+        e.adaptive = m_adaptive;
+        e.noise_target = m_noise_target;
+        return e;
+    }
+
+    void apply(const EditState& e) {
+        bool camera_changed = !(e.camera == m_camera);
+        bool size_changed = e.settings.width != m_settings.width || e.settings.height != m_settings.height;
+        m_camera = e.camera;
+        for (size_t i = 0; i < e.materials.size() && i < m_scene.materials.size(); ++i) m_scene.materials[i].params = e.materials[i];
+        for (size_t i = 0; i < e.textures.size() && i < m_scene.textures.size(); ++i) m_scene.textures[i].params = e.textures[i];
+        size_t k = 0;
+        for (Group& g : m_scene.groups)
+            for (Object& o : g.objects)
+                if (k < e.densities.size()) o.density = e.densities[k++];
+        m_settings = e.settings;
+        m_spp_target = e.spp_target;
+        m_adaptive = e.adaptive;
+        m_noise_target = e.noise_target;
+        submit(camera_changed || size_changed);
+    }
+
+    /// Ctrl+Z and Ctrl+Shift+Z (or Ctrl+Y), and the history's view of what changed this frame.
+    void update_history() {
+        const ImGuiIO& io = ImGui::GetIO();
+        if ((m_undo_requested || m_redo_requested) && !io.WantTextInput) {
+            bool undo = m_undo_requested;
+            std::optional<EditState> state = undo ? m_history.undo(capture()) : m_history.redo(capture());
+            if (state) {
+                apply(*state);
+                m_status = std::string(undo ? "undone" : "redone") + " (" + std::to_string(m_history.undo_steps()) + " to undo, " +
+                           std::to_string(m_history.redo_steps()) + " to redo)";
+            } else {
+                m_status = undo ? "nothing to undo" : "nothing to redo";
+            }
+        }
+        m_undo_requested = m_redo_requested = false;
+        // An edit is under way while a widget is held, a camera key is down or the mouse drags the view.
+        bool editing = ImGui::IsAnyItemActive() || any_key_down() || (m_left_pressed_on_image && m_left_dragging) ||
+                       (ImGui::IsMouseDown(ImGuiMouseButton_Right) && !io.WantCaptureMouse);
+        m_history.observe(capture(), editing);
+    }
+
     bool pressed(int key) const { return std::find(m_pressed_keys.begin(), m_pressed_keys.end(), key) != m_pressed_keys.end(); }
 
     bool any_key_down() const {
@@ -276,6 +353,7 @@ private:
             while (m_rate_history.size() > 200) m_rate_history.pop_front();
         }
         if (m_frame.object_ids != m_overlay_ids) rebuild_overlay();
+        update_relmse();
         if (!m_frame.error.empty() && m_frame.error != m_shown_worker_error) {
             m_shown_worker_error = m_frame.error;
             fail("rendering stopped: " + m_frame.error);
@@ -284,6 +362,7 @@ private:
     }
 
     void upload_image() {
+        if (m_ref && m_ref_exposure != m_exposure) upload_reference();
         if (!m_frame.rgb) return;
         m_shown_exposure = m_exposure;
         tonemap_srgb8(*m_frame.rgb, m_exposure, m_display);
@@ -332,12 +411,23 @@ private:
         m_overlay_valid = true;
     }
 
-    /// Where the image sits in the window: fitted, centred, aspect kept.
-    void image_rect(ImVec2& origin, float& scale) const {
+    /// The part of the window the picture may use: right of the panel (when shown), above the status bar.
+    void image_area(ImVec2& min, ImVec2& max) const {
         ImVec2 size = ImGui::GetIO().DisplaySize;
+        min = ImVec2(m_show_panel ? std::min(m_panel_width, size.x) : 0.0f, 0.0f);
+        max = ImVec2(size.x, std::max(0.0f, size.y - status_bar_height()));
+    }
+
+    static float status_bar_height() { return ImGui::GetFrameHeight() + 2.0f * 4.0f; }
+
+    /// Where the image sits in the window: fitted into the image area, centred, aspect kept.
+    void image_rect(ImVec2& origin, float& scale) const {
+        ImVec2 lo, hi;
+        image_area(lo, hi);
+        float aw = std::max(hi.x - lo.x, 1.0f), ah = std::max(hi.y - lo.y, 1.0f);
         float w = static_cast<float>(std::max(m_settings.width, 1)), h = static_cast<float>(std::max(m_settings.height, 1));
-        scale = std::min(size.x / w, size.y / h);
-        origin = ImVec2((size.x - w * scale) * 0.5f, (size.y - h * scale) * 0.5f);
+        scale = std::min(aw / w, ah / h);
+        origin = ImVec2(std::floor(lo.x + (aw - w * scale) * 0.5f), std::floor(lo.y + (ah - h * scale) * 0.5f));
     }
 
     void draw_image() {
@@ -353,8 +443,116 @@ private:
             uv_max.x = static_cast<float>(m_settings.width) / (m_frame.preview_block * m_texture_w);
             uv_max.y = static_cast<float>(m_settings.height) / (m_frame.preview_block * m_texture_h);
         }
-        dl->AddImage(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(m_image_texture)), origin, end, ImVec2(0, 0), uv_max);
-        if (m_overlay_valid) dl->AddImage(reinterpret_cast<ImTextureID>(static_cast<intptr_t>(m_overlay_texture)), origin, end);
+        auto id = [](GLuint t) { return reinterpret_cast<ImTextureID>(static_cast<intptr_t>(t)); };
+        if (split_active()) {
+            // A at the left of the divider, the live render at its right, each the same pixels of the picture.
+            float u = m_divider, x = origin.x + u * (end.x - origin.x);
+            dl->AddImage(id(m_ref_texture), origin, ImVec2(x, end.y), ImVec2(0, 0), ImVec2(u, 1.0f));
+            dl->AddImage(id(m_image_texture), ImVec2(x, origin.y), end, ImVec2(u * uv_max.x, 0), uv_max);
+            dl->AddLine(ImVec2(x, origin.y), ImVec2(x, end.y), IM_COL32(255, 255, 255, 220), 2.0f);
+            dl->AddRectFilled(ImVec2(x - 5, (origin.y + end.y) * 0.5f - 14), ImVec2(x + 5, (origin.y + end.y) * 0.5f + 14),
+                              IM_COL32(255, 255, 255, 220), 3.0f);
+            char label[160];
+            std::snprintf(label, sizeof label, "A: %s", m_ref->label.c_str());
+            dl->AddRectFilled(ImVec2(origin.x, origin.y), ImVec2(origin.x + ImGui::CalcTextSize(label).x + 12, origin.y + 22),
+                              IM_COL32(0, 0, 0, 160));
+            dl->AddText(ImVec2(origin.x + 6, origin.y + 4), IM_COL32(255, 255, 255, 255), label);
+            std::snprintf(label, sizeof label, "B: live, %d spp | relMSE(B, A) %s", m_frame.spp, relmse_text().c_str());
+            float lw = ImGui::CalcTextSize(label).x + 12;
+            dl->AddRectFilled(ImVec2(end.x - lw, origin.y), ImVec2(end.x, origin.y + 22), IM_COL32(0, 0, 0, 160));
+            dl->AddText(ImVec2(end.x - lw + 6, origin.y + 4), IM_COL32(255, 255, 255, 255), label);
+        } else {
+            dl->AddImage(id(m_image_texture), origin, end, ImVec2(0, 0), uv_max);
+        }
+        if (m_overlay_valid) dl->AddImage(id(m_overlay_texture), origin, end);
+    }
+
+    // -----------------------------------------------------------------------------------------------------
+    // A/B comparison: a kept image (or a loaded EXR/PFM) against the live render.
+
+    bool split_active() const {
+        return m_split && m_ref && m_ref->width == m_settings.width && m_ref->height == m_settings.height &&
+               m_frame.width == m_settings.width;
+    }
+
+    std::string relmse_text() const {
+        if (!m_ref) return "-";
+        if (m_ref->width != m_frame.width || m_ref->height != m_frame.height) return "(sizes differ)";
+        if (m_relmse_spp == 0) return "-";
+        char buf[48];
+        std::snprintf(buf, sizeof buf, "%.3g", m_relmse);
+        return buf;
+    }
+
+    /// Keeps the accumulated image as the reference A.
+    void keep_as_reference() {
+        if (m_frame.spp == 0 || m_frame.preview_block != 0 || !m_frame.rgb) {
+            m_status = "compare: no accumulated sample to keep yet";
+            return;
+        }
+        set_reference(m_frame.rgb, m_frame.width, m_frame.height,
+                      (m_scene.name.empty() ? m_scene_arg : m_scene.name) + " at " + std::to_string(m_frame.spp) + " spp");
+        m_split = true;
+    }
+
+    void set_reference(std::shared_ptr<const std::vector<float>> rgb, int width, int height, std::string label) {
+        m_ref = Reference{std::move(rgb), width, height, std::move(label)};
+        m_status = "compare: A is " + m_ref->label;
+        upload_reference();
+        update_relmse();
+    }
+
+    void load_reference(const std::string& path) {
+        Result<FloatImage> image = load_float_image(path);
+        if (!image) {
+            fail("compare: " + image.error());
+            return;
+        }
+        int w = image->width, h = image->height;
+        set_reference(std::make_shared<const std::vector<float>>(std::move(image->rgb)), w, h, path);
+        if (w != m_settings.width || h != m_settings.height)
+            m_status = "compare: " + path + " is " + std::to_string(w) + "x" + std::to_string(h) + ", the render " +
+                       std::to_string(m_settings.width) + "x" + std::to_string(m_settings.height) + ": no split view";
+        m_split = true;
+    }
+
+    void upload_reference() {
+        if (!m_ref) return;
+        m_ref_exposure = m_exposure;
+        std::vector<uint8_t> srgb = tonemap_srgb8(*m_ref->rgb, m_exposure);
+        glBindTexture(GL_TEXTURE_2D, m_ref_texture);
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, m_ref->width, m_ref->height, 0, GL_RGB, GL_UNSIGNED_BYTE, srgb.data());
+    }
+
+    /// relMSE of the live render against A (Glint's bench error measure), for the newest accumulated frame.
+    void update_relmse() {
+        m_relmse_spp = 0;
+        if (!m_ref || !m_frame.rgb || m_frame.preview_block != 0 || m_frame.spp == 0) return;
+        if (m_ref->width != m_frame.width || m_ref->height != m_frame.height) return;
+        m_relmse = image_error(*m_frame.rgb, *m_ref->rgb).relmse;
+        m_relmse_spp = m_frame.spp;
+    }
+
+    void compare_panel() {
+        if (ImGui::Button("Keep as A (B)")) keep_as_reference();
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("Keeps the picture as it is now as the reference A");
+        ImGui::SameLine();
+        ImGui::BeginDisabled(!m_ref);
+        ImGui::Checkbox("split view (C)", &m_split);
+        ImGui::EndDisabled();
+        ImGui::InputText("##reference", &m_ref_path);
+        ImGui::SameLine();
+        if (ImGui::Button("Load A (EXR/PFM)")) load_reference(m_ref_path);
+        if (m_ref) {
+            ImGui::SliderFloat("divider", &m_divider, 0.0f, 1.0f, "%.2f");
+            ImGui::TextWrapped("A: %s", m_ref->label.c_str());
+            ImGui::Text("relMSE of the live render against A: %s", relmse_text().c_str());
+            if (ImGui::IsItemHovered())
+                ImGui::SetTooltip("mean over pixels and channels of (B - A)^2 / (A^2 + 0.01), as glint bench error measures");
+        } else {
+            ImGui::TextDisabled("press B to keep the picture as A, then edit and compare");
+        }
     }
 
     /// The pixel under a window position, if it is inside the image.
@@ -434,6 +632,9 @@ private:
             }
             if (pressed(GLFW_KEY_F12)) save_screenshot();
             if (pressed(GLFW_KEY_F1)) m_show_help = !m_show_help;
+            if (pressed(GLFW_KEY_F2)) m_show_panel = !m_show_panel;
+            if (pressed(GLFW_KEY_B)) keep_as_reference();
+            if (pressed(GLFW_KEY_C) && m_ref) m_split = !m_split;
             for (ImWchar c : io.InputQueueCharacters)
                 if (c == '?') m_show_help = !m_show_help;
             if (pressed(GLFW_KEY_ESCAPE)) m_show_help = false;
@@ -452,11 +653,30 @@ private:
         ImVec2 mouse = io.MousePos;
         if (!io.WantCaptureMouse) {
             if (ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
-                m_left_press = mouse;
-                m_left_dragging = false;
-                m_left_pressed_on_image = true;
+                ImVec2 origin;
+                float scale;
+                image_rect(origin, scale);
+                float divider_x = origin.x + m_divider * m_settings.width * scale;
+                if (split_active() && std::fabs(mouse.x - divider_x) <= 8.0f && mouse.y >= origin.y &&
+                    mouse.y <= origin.y + m_settings.height * scale) {
+                    m_dragging_divider = true;  // the divider, not the picture
+                } else {
+                    m_left_press = mouse;
+                    m_left_dragging = false;
+                    m_left_pressed_on_image = true;
+                }
             }
             if (io.MouseWheel != 0.0f) in.scroll = io.MouseWheel;
+        }
+        if (m_dragging_divider) {
+            if (ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
+                ImVec2 origin;
+                float scale;
+                image_rect(origin, scale);
+                m_divider = std::clamp((mouse.x - origin.x) / std::max(m_settings.width * scale, 1.0f), 0.0f, 1.0f);
+            } else {
+                m_dragging_divider = false;
+            }
         }
         if (!ImGui::IsMouseDown(ImGuiMouseButton_Left) && !ImGui::IsMouseReleased(ImGuiMouseButton_Left))
             m_left_pressed_on_image = false;
@@ -482,21 +702,29 @@ private:
         m_pressed_keys.clear();
     }
 
+    /// The panel, docked at the left edge from the top to the status bar: resizable by its right edge,
+    /// hidden and shown with F2; the picture uses the rest of the window.
     void draw_panels() {
-        ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
+        if (!m_show_panel) return;
         ImVec2 display = ImGui::GetIO().DisplaySize;
-        ImGui::SetNextWindowSize(ImVec2(std::min(420.0f, display.x - 20.0f), 0), ImGuiCond_FirstUseEver);
-        // Scripted runs and small windows start with the panel folded, so that the picture shows.
-        ImGui::SetNextWindowCollapsed(m_options.exit_after_spp > 0 || display.x < 900.0f, ImGuiCond_FirstUseEver);
-        if (ImGui::Begin("Glint")) {
+        float height = std::max(display.y - status_bar_height(), 50.0f);
+        float max_width = std::max(display.x * 0.7f, 240.0f);
+        m_panel_width = std::clamp(m_panel_width, 240.0f, max_width);
+        ImGui::SetNextWindowPos(ImVec2(0, 0), ImGuiCond_Always);
+        ImGui::SetNextWindowSize(ImVec2(m_panel_width, height), ImGuiCond_Always);
+        ImGui::SetNextWindowSizeConstraints(ImVec2(240.0f, height), ImVec2(max_width, height));
+        if (ImGui::Begin("Glint (F2 hides this panel)", nullptr,
+                         ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoBringToFrontOnFocus)) {
             ImGui::PushItemWidth(-150.0f);  // room for the labels
             if (ImGui::CollapsingHeader("Scene", ImGuiTreeNodeFlags_DefaultOpen)) scene_panel();
             if (ImGui::CollapsingHeader("Camera", ImGuiTreeNodeFlags_DefaultOpen)) camera_panel();
             if (ImGui::CollapsingHeader("Object and material", ImGuiTreeNodeFlags_DefaultOpen)) material_panel();
             if (ImGui::CollapsingHeader("Render", ImGuiTreeNodeFlags_DefaultOpen)) render_panel();
+            if (ImGui::CollapsingHeader("Compare A/B", ImGuiTreeNodeFlags_DefaultOpen)) compare_panel();
             if (ImGui::CollapsingHeader("Stats", ImGuiTreeNodeFlags_DefaultOpen)) stats_panel();
             ImGui::PopItemWidth();
         }
+        m_panel_width = ImGui::GetWindowWidth();  // after a drag of its edge
         ImGui::End();
     }
 
@@ -681,6 +909,12 @@ private:
             {"R", "reset to the scene's camera"},
             {"F12", "save a screenshot (PNG and linear EXR)"},
             {"F1 or ?", "show or hide this help"},
+            {"F2", "hide or show the panel"},
+            {"B", "keep the picture as the reference A"},
+            {"C", "split view: A at the left of the divider (drag it), the live render at the right"},
+            {"Ctrl + Z", "undo (camera, material and render-setting edits; 256 steps)"},
+            {"Ctrl + Shift + Z", "redo (or Ctrl + Y)"},
+            {"Ctrl + S", "save the scene as edited"},
             {"Ctrl + Q", "quit"},
         };
         for (auto& row : rows) {
@@ -691,15 +925,46 @@ private:
         ImGui::End();
     }
 
+    /// One line across the bottom of the window, never over the picture or the panel: the scene, the
+    /// samples and the last message, cut to the width with "..." and shown whole, wrapped, on hover.
     void draw_status() {
         ImVec2 size = ImGui::GetIO().DisplaySize;
-        ImGui::SetNextWindowPos(ImVec2(size.x, size.y), ImGuiCond_Always, ImVec2(1, 1));
-        ImGui::SetNextWindowBgAlpha(0.6f);
+        float h = status_bar_height();
+        ImGui::SetNextWindowPos(ImVec2(0, size.y - h), ImGuiCond_Always);
+        ImGui::SetNextWindowSize(ImVec2(size.x, h), ImGuiCond_Always);
+        ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(8.0f, 4.0f));
         ImGui::Begin("##status", nullptr,
-                     ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoSavedSettings |
-                         ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoNav);
-        ImGui::Text("%s | %d spp | %s", m_scene.name.c_str(), m_frame.spp, m_status.c_str());
+                     ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoMove |
+                         ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoNav | ImGuiWindowFlags_NoScrollWithMouse);
+        std::string text = (m_scene.name.empty() ? m_scene_arg : m_scene.name) + " | " + std::to_string(m_frame.spp) + " spp" +
+                           (m_dirty ? " | edited" : "") + " | " + m_status;
+        float avail = ImGui::GetContentRegionAvail().x;
+        std::string shown = text;
+        if (ImGui::CalcTextSize(shown.c_str()).x > avail) {
+            // The longest prefix that fits with "..." after it (binary search on the byte count).
+            size_t lo = 0, hi = text.size();
+            while (lo < hi) {
+                size_t mid = (lo + hi + 1) / 2;
+                if (ImGui::CalcTextSize((text.substr(0, mid) + "...").c_str()).x <= avail)
+                    lo = mid;
+                else
+                    hi = mid - 1;
+            }
+            shown = text.substr(0, lo) + "...";
+        }
+        bool error = m_status.rfind("error", 0) == 0 || m_status.find("failed") != std::string::npos;
+        if (error) ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.4f, 1.0f));
+        ImGui::TextUnformatted(shown.c_str());
+        if (error) ImGui::PopStyleColor();
+        if (ImGui::IsWindowHovered() && shown != text) {
+            ImGui::BeginTooltip();
+            ImGui::PushTextWrapPos(std::min(size.x * 0.9f, 900.0f));
+            ImGui::TextUnformatted(text.c_str());
+            ImGui::PopTextWrapPos();
+            ImGui::EndTooltip();
+        }
         ImGui::End();
+        ImGui::PopStyleVar();
     }
 
     /// Writes the scene as it is now (camera, materials, densities, render settings) as a JSON scene file,
@@ -861,7 +1126,20 @@ private:
     uint64_t m_job = 0;
     DisplayFrame m_frame;
     std::vector<uint8_t> m_display;
-    GLuint m_image_texture = 0, m_overlay_texture = 0;
+    GLuint m_image_texture = 0, m_overlay_texture = 0, m_ref_texture = 0;
+    struct Reference {
+        std::shared_ptr<const std::vector<float>> rgb;  ///< linear, as frames are
+        int width = 0, height = 0;
+        std::string label;
+    };
+    std::optional<Reference> m_ref;  ///< A of the A/B comparison
+    bool m_split = false;
+    float m_divider = 0.5f;  ///< where A ends, as a fraction of the picture's width
+    bool m_dragging_divider = false;
+    float m_ref_exposure = 1.0f;
+    double m_relmse = 0.0;
+    int m_relmse_spp = 0;
+    std::string m_ref_path = "reference.exr";
     int m_texture_w = 0, m_texture_h = 0;
     std::optional<ObjectRef> m_selected;
     std::shared_ptr<const std::vector<ObjectRef>> m_overlay_ids;
@@ -871,6 +1149,8 @@ private:
     std::deque<float> m_error_history, m_rate_history;
     int m_last_plotted_spp = 0;
     bool m_show_help = false;
+    bool m_show_panel = true;
+    float m_panel_width = 380.0f;
     ImVec2 m_left_press{0, 0};
     bool m_left_dragging = false, m_left_pressed_on_image = false;
     Clock::time_point m_change_time;
@@ -886,6 +1166,8 @@ private:
     bool m_key_event = false;
     bool m_quit_requested = false;
     bool m_save_requested = false;  ///< Ctrl+S, handled in the frame loop
+    bool m_undo_requested = false, m_redo_requested = false;  ///< Ctrl+Z, Ctrl+Shift+Z / Ctrl+Y
+    EditHistory<EditState> m_history{256};
     bool m_dirty = false;  ///< edits since the scene was opened or saved
     bool m_confirm_quit = false;  ///< open the unsaved-edits dialog
     bool m_quit_confirmed = false;
@@ -941,6 +1223,16 @@ int run_viewer(const ViewerOptions& options) {
     }
     IMGUI_CHECKVERSION();
     ImGui::CreateContext();
+    // ImGui's settings in the user's configuration folder, never in the working folder.
+    std::string why, ini_path;
+    std::string config = ensure_config_dir(&why);
+    if (!config.empty()) {
+        ini_path = config + "/imgui.ini";
+        ImGui::GetIO().IniFilename = ini_path.c_str();
+    } else {
+        ImGui::GetIO().IniFilename = nullptr;
+        std::fprintf(stderr, "glint: warning: no configuration folder (%s); the window layout is not kept\n", why.c_str());
+    }
     ImGui::StyleColorsDark();
     glfwSetKeyCallback(window, Viewer::on_key);  // before ImGui's backend installs its own, which chains to it
     ImGui_ImplGlfw_InitForOpenGL(window, true);

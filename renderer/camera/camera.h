@@ -16,6 +16,8 @@ struct CameraDesc {
     float focus_distance = 10.0f;  ///< distance from look_from to the plane of perfect focus, > 0
     float shutter_open = 0.0f;  ///< time the shutter opens; moving spheres are at `center` at time 0
     float shutter_close = 1.0f;  ///< time it closes, >= shutter_open
+
+    bool operator==(const CameraDesc&) const = default;
 };
 
 /// A camera prepared for an image of a given size, in render space (world minus the scene's render origin).

@@ -23,6 +23,8 @@ struct Material {
     float fuzz = 0.0f;  ///< metal: radius of the random offset added to the mirror direction, in [0, 1]
     float eta = 1.5f;  ///< dielectric: index of refraction relative to the medium outside the front face
     bool two_sided = true;  ///< diffuse_light: emits from both faces (book 2) or the front face only (book 3)
+
+    bool operator==(const Material&) const = default;
 };
 
 /// Where a ray met a surface or scattered in a medium, in world space.

@@ -32,6 +32,8 @@ struct RenderSettings {
     /// Adaptive sampling: when above 0, update_converged() stops pixels whose relative standard error (and
     /// that of each neighbour) has fallen below it; render_pass() then leaves them as they are.
     float noise_threshold = 0.0f;
+
+    bool operator==(const RenderSettings&) const = default;
 };
 
 /// Accumulated samples of one image: `samples` per pixel so far, all pixels alike after a completed pass.

@@ -22,6 +22,8 @@ struct Texture {
     /// compile_scene from TextureDesc::frame_origin and frame_scale and the render origin).
     Vec3 frame_offset{0.0f};
     float inv_frame_scale = 1.0f;
+
+    bool operator==(const Texture&) const = default;
 };
 
 struct TextureResources {
