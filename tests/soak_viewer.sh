@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # A soak test of the real viewer under Xvfb: for SECONDS, random key taps, mouse moves, clicks, drags and
 # wheel steps anywhere in the window (the panel included, so its widgets get random edits), and every so
-# often a scene switch through the panel. Every 2 s it checks that the process is alive and that its UI
+# often a scene switch (Page Down / Up) or the panel hidden and shown (F2). Every 2 s it checks that the process is alive and that its UI
 # thread ran (its CPU time moved: a hung loop would not), and samples the resident size. The warm-up opens
 # every built-in scene once (so that the allocator's high-water mark is reached) and then cover; after it,
 # the resident size, measured each time on cover, must not grow by more than 5%. Prints duration, actions, crashes and resident sizes; exit 1 on any failure.
@@ -23,9 +23,11 @@ sleep 1
 rss() { awk '/VmRSS/ {print $2}' "/proc/$pid/status"; }
 ui_ticks() { awk '{print $14 + $15}' "/proc/$pid/task/$pid/stat"; }
 alive() { kill -0 "$pid" 2> /dev/null; }
-# The built-in combo is the panel's first widget; cover is its first entry.
-open_cover() { xdotool mousemove 137 69 click 1; sleep 0.3; xdotool mousemove 60 92 click 1; sleep 2; }
-keys=(w a s d q e r Tab F1 question Escape F12 Left Right Up Down space BackSpace Return 1 2 5 0 period minus x)
+# The built-in combo is the panel's first widget; cover is its first entry (the list opens scrolled to the top).
+open_cover() { xdotool mousemove 110 59 click 1; sleep 0.3; xdotool mousemove 60 84 click 1; sleep 2; }
+# F2 (hide the panel) only comes as a pair below, so that the panel is where open_cover expects it.
+keys=(w a s d q e r Tab F1 question Escape F12 Left Right Up Down space BackSpace Return 1 2 5 0 period minus x b c
+      ctrl+z ctrl+shift+z ctrl+y Next Prior)
 warmup=$(( seconds / 4 > 10 ? seconds / 4 : 10 ))
 start=$(date +%s)
 actions=0 switches=0 last_check=$start ticks=$(ui_ticks) baseline=0 rss_start=$(rss) stalls=0
@@ -34,7 +36,7 @@ while :; do
   (( now - start >= seconds )) && break
   alive || { echo "soak: the viewer died after $((now - start)) s, $actions actions"; tail -5 viewer.log; exit 1; }
   if (( baseline == 0 && now - start >= warmup )); then
-    for i in $(seq 0 11); do xdotool mousemove 137 69 click 1; sleep 0.3; xdotool mousemove 60 $((92 + 23 * i)) click 1; sleep 1.5; done
+    for i in $(seq 0 11); do xdotool key Next; sleep 1.5; done
     open_cover; baseline=$(rss); echo "soak: after warm-up ($((now - start)) s and every scene once) resident ${baseline} kB on cover"
   fi
   x=$((RANDOM % 960)) y=$((RANDOM % 600))
@@ -45,7 +47,8 @@ while :; do
     6) xdotool mousemove "$x" "$y" mousedown 1 mousemove $(( (x + RANDOM % 200) % 960 )) $(( (y + RANDOM % 200) % 600 )) mouseup 1 ;;
     7) xdotool mousemove "$x" "$y" mousedown 3 mousemove $(( (x + 50) % 960 )) $(( (y + 30) % 600 )) mouseup 3 ;;
     8) xdotool mousemove "$x" "$y" click --repeat $((1 + RANDOM % 3)) $((4 + RANDOM % 2)) ;;
-    9) xdotool mousemove 137 69 click 1; sleep 0.2; xdotool mousemove 60 $((92 + 23 * (RANDOM % 12))) click 1; switches=$((switches + 1)) ;;
+    9) if (( RANDOM % 4 == 0 )); then xdotool key F2; sleep 0.3; xdotool key F2
+       else xdotool key "$( (( RANDOM % 2 )) && echo Next || echo Prior)"; switches=$((switches + 1)); fi ;;
   esac
   actions=$((actions + 1))
   sleep 0.0$((RANDOM % 5))

@@ -56,6 +56,8 @@ public:
         return m_committed;
     }
 
+    /// The state of the last step (what undo returns to after a change).
+    const State& committed() const { return m_committed; }
     size_t undo_steps() const { return m_undo.size(); }
     size_t redo_steps() const { return m_redo.size(); }
     size_t max_steps() const { return m_max_steps; }

@@ -46,17 +46,24 @@ std::string local_timestamp() {
     return buf;
 }
 
-/// Everything an edit in the viewer can change, as undo and redo keep it.
+/// Everything an edit in the viewer can change, as undo and redo keep it. The tables are shared between
+/// states while unchanged, so a camera step costs a few hundred bytes even for the cover scene's 488
+/// materials (its full tables are about 50 KB).
 struct EditState {
     CameraDesc camera;
-    std::vector<Material> materials;
-    std::vector<Texture> textures;  ///< the editable values of the scene's textures
-    std::vector<float> densities;  ///< of every object, group by group
+    std::shared_ptr<const std::vector<Material>> materials;
+    std::shared_ptr<const std::vector<Texture>> textures;  ///< the editable values of the scene's textures
+    std::shared_ptr<const std::vector<float>> densities;  ///< of every object, group by group
     RenderSettings settings;
     int spp_target = 0;
     bool adaptive = false;
     float noise_target = 0.02f;
-    bool operator==(const EditState&) const = default;
+    bool operator==(const EditState& o) const {
+        auto same = [](const auto& a, const auto& b) { return a == b || (a && b && *a == *b); };
+        return camera == o.camera && same(materials, o.materials) && same(textures, o.textures) &&
+               same(densities, o.densities) && settings == o.settings && spp_target == o.spp_target &&
+               adaptive == o.adaptive && noise_target == o.noise_target;
+    }
 };
 
 class Viewer {
@@ -271,13 +278,38 @@ private:
         m_first_change_frame_pending = true;
     }
 
+    /// Page Down / Page Up: the next or previous built-in scene (from a file: the first or last).
+    void step_builtin_scene(int step) {
+        const auto& all = builtin_scenes();
+        int n = static_cast<int>(all.size()), at = -1;
+        for (int i = 0; i < n; ++i)
+            if (all[i].name == m_scene.name && m_scene_arg == m_scene.name) at = i;
+        int next = at < 0 ? (step > 0 ? 0 : n - 1) : ((at + step) % n + n) % n;
+        open_scene(std::string(all[next].name));
+    }
+
+    /// The state now; tables equal to the last step's share its copies.
     EditState capture() const {
+        const EditState& last = m_history.committed();
         EditState e;
         e.camera = m_camera;
-        for (const MaterialDesc& m : m_scene.materials) e.materials.push_back(m.params);
-        for (const TextureDesc& t : m_scene.textures) e.textures.push_back(t.params);
+        auto table = [](const auto& previous, auto&& current) {
+            using V = std::decay_t<decltype(current)>;
+            if (previous && *previous == current) return previous;
+            return std::shared_ptr<const V>(std::make_shared<V>(std::move(current)));
+        };
+        std::vector<Material> materials;
+        materials.reserve(m_scene.materials.size());
+        for (const MaterialDesc& m : m_scene.materials) materials.push_back(m.params);
+        e.materials = table(last.materials, std::move(materials));
+        std::vector<Texture> textures;
+        textures.reserve(m_scene.textures.size());
+        for (const TextureDesc& t : m_scene.textures) textures.push_back(t.params);
+        e.textures = table(last.textures, std::move(textures));
+        std::vector<float> densities;
         for (const Group& g : m_scene.groups)
-            for (const Object& o : g.objects) e.densities.push_back(o.density);
+            for (const Object& o : g.objects) densities.push_back(o.density);
+        e.densities = table(last.densities, std::move(densities));
         e.settings = m_settings;
         e.spp_target = m_spp_target;
         e.adaptive = m_adaptive;
@@ -289,12 +321,12 @@ private:
         bool camera_changed = !(e.camera == m_camera);
         bool size_changed = e.settings.width != m_settings.width || e.settings.height != m_settings.height;
         m_camera = e.camera;
-        for (size_t i = 0; i < e.materials.size() && i < m_scene.materials.size(); ++i) m_scene.materials[i].params = e.materials[i];
-        for (size_t i = 0; i < e.textures.size() && i < m_scene.textures.size(); ++i) m_scene.textures[i].params = e.textures[i];
+        for (size_t i = 0; i < e.materials->size() && i < m_scene.materials.size(); ++i) m_scene.materials[i].params = (*e.materials)[i];
+        for (size_t i = 0; i < e.textures->size() && i < m_scene.textures.size(); ++i) m_scene.textures[i].params = (*e.textures)[i];
         size_t k = 0;
         for (Group& g : m_scene.groups)
             for (Object& o : g.objects)
-                if (k < e.densities.size()) o.density = e.densities[k++];
+                if (k < e.densities->size()) o.density = (*e.densities)[k++];
         m_settings = e.settings;
         m_spp_target = e.spp_target;
         m_adaptive = e.adaptive;
@@ -634,6 +666,7 @@ private:
             if (pressed(GLFW_KEY_F1)) m_show_help = !m_show_help;
             if (pressed(GLFW_KEY_F2)) m_show_panel = !m_show_panel;
             if (pressed(GLFW_KEY_B)) keep_as_reference();
+            if (pressed(GLFW_KEY_PAGE_DOWN) || pressed(GLFW_KEY_PAGE_UP)) step_builtin_scene(pressed(GLFW_KEY_PAGE_DOWN) ? 1 : -1);
             if (pressed(GLFW_KEY_C) && m_ref) m_split = !m_split;
             for (ImWchar c : io.InputQueueCharacters)
                 if (c == '?') m_show_help = !m_show_help;
@@ -910,6 +943,7 @@ private:
             {"F12", "save a screenshot (PNG and linear EXR)"},
             {"F1 or ?", "show or hide this help"},
             {"F2", "hide or show the panel"},
+            {"Page Down / Up", "next / previous built-in scene"},
             {"B", "keep the picture as the reference A"},
             {"C", "split view: A at the left of the divider (drag it), the live render at the right"},
             {"Ctrl + Z", "undo (camera, material and render-setting edits; 256 steps)"},
