@@ -470,7 +470,7 @@ int run_bench_error(const ErrorBenchCliOptions& o) {
     // The reference: given, or rendered once by nee with Sobol samples under seeds none of the levels use.
     std::vector<float> reference;
     if (!o.reference.empty()) {
-        Result<FloatImage> ref = load_pfm(o.reference);
+        Result<FloatImage> ref = load_float_image(o.reference);
         if (!ref) return usage_error(ref.error());
         if (ref->width != base.width || ref->height != base.height)
             return usage_error(o.reference + ": the reference is " + std::to_string(ref->width) + "x" + std::to_string(ref->height) +

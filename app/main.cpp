@@ -108,7 +108,7 @@ int main(int argc, char** argv) {
         "error", "Run time against error: each estimator and sampler at 1, 2, 4, ... spp, against a reference");
     error_cmd->add_option("--scene", error_bench.scene, "Built-in scene name or a .json scene file")->required();
     error_cmd->add_option("--reference", error_bench.reference,
-                          "Reference image (.pfm) of the same size; default: rendered once (nee, sobol, other seeds) and cached");
+                          "Reference image (.exr or .pfm) of the same size; default: rendered once (nee, sobol, other seeds) and cached");
     error_cmd->add_option("--max-spp", error_bench.max_spp, "Last level of samples per pixel (default 256)");
     error_cmd->add_option("--seconds", error_bench.seconds, "Instead: double the samples while a render has taken less CPU time");
     error_cmd->add_option("--seeds", error_bench.seeds, "Renders per level, with seeds 0..K-1, averaged (default 4)");

@@ -26,6 +26,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <algorithm>
+#include <array>
 #include <deque>
 #include <map>
 #include <thread>
@@ -181,6 +182,7 @@ public:
             handle_input(dt);
             draw_image();
             draw_panels();
+            follow_window();
             update_history();
             if (m_show_help) draw_help();
             draw_quit_dialog();
@@ -791,8 +793,10 @@ private:
         changed |= ImGui::DragFloat("focus distance", &m_camera.focus_distance, 0.05f, 0.01f, 1e6f, "%.3f");
         changed |= ImGui::SliderFloat("shutter open", &m_camera.shutter_open, 0.0f, 1.0f);
         changed |= ImGui::SliderFloat("shutter close", &m_camera.shutter_close, 0.0f, 1.0f);
-        ImGui::TextDisabled("%s mode (Tab), speed %.3g (scroll), Ctrl+click: focus",
-                            m_controller.mode() == CameraController::Mode::fly ? "fly" : "orbit", m_controller.speed());
+        // One short line (the panel's layout stays put at any width); F1 lists every key.
+        ImGui::TextDisabled("%s mode (Tab), speed %.3g (scroll)", m_controller.mode() == CameraController::Mode::fly ? "fly" : "orbit",
+                            m_controller.speed());
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("Ctrl+click on the picture: focus there. F1: every key");
         if (changed) {
             // Keep values a camera can use; the BVH's motion bounds cover shutter times in [0, 1].
             m_camera.focus_distance = std::max(m_camera.focus_distance, 1e-3f);
@@ -859,7 +863,15 @@ private:
 
     void render_panel() {
         bool changed = false;
-        ImGui::Text("%d x %d", m_settings.width, m_settings.height);
+        // The render size: typed (applied when the field is left), or following the picture's room in the window.
+        if (!m_size_editing) m_size_input = {m_settings.width, m_settings.height};
+        ImGui::BeginDisabled(m_follow_window);
+        ImGui::InputInt2("render size", m_size_input.data());
+        m_size_editing = ImGui::IsItemActive();
+        if (ImGui::IsItemDeactivatedAfterEdit()) changed |= set_render_size(m_size_input[0], m_size_input[1]);
+        ImGui::EndDisabled();
+        if (ImGui::Checkbox("render size follows the window", &m_follow_window) && m_follow_window) m_area_changed = Clock::now();
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("Off: the render keeps its size and is scaled to fit. On: it takes the picture's room in pixels");
         changed |= ImGui::InputInt("spp target (0 = none)", &m_spp_target);
         changed |= ImGui::SliderInt("max depth", &m_settings.max_depth, 1, 100);
         int integrator = static_cast<int>(m_settings.integrator), sampler = static_cast<int>(m_settings.sampler);
@@ -896,6 +908,32 @@ private:
             m_threads = std::max(m_threads, 1);
             submit(false);
         }
+    }
+
+    /// A new render size, within 1..8192 per side; false when it is the same.
+    bool set_render_size(int w, int h) {
+        w = std::clamp(w, 1, 8192);
+        h = std::clamp(h, 1, 8192);
+        if (w == m_settings.width && h == m_settings.height) return false;
+        m_settings.width = w;
+        m_settings.height = h;
+        m_status = "render size " + std::to_string(w) + " x " + std::to_string(h);
+        return true;
+    }
+
+    /// With "follows the window": once the picture's room has kept one size for 300 ms, render at that size.
+    void follow_window() {
+        if (!m_follow_window) return;
+        ImVec2 lo, hi;
+        image_area(lo, hi);
+        int w = std::max(1, static_cast<int>(hi.x - lo.x)), h = std::max(1, static_cast<int>(hi.y - lo.y));
+        if (w != m_area_w || h != m_area_h) {
+            m_area_w = w;
+            m_area_h = h;
+            m_area_changed = Clock::now();
+            return;
+        }
+        if (Clock::now() - m_area_changed >= std::chrono::milliseconds(300) && set_render_size(w, h)) submit(true);
     }
 
     void stats_panel() {
@@ -1184,6 +1222,11 @@ private:
     int m_last_plotted_spp = 0;
     bool m_show_help = false;
     bool m_show_panel = true;
+    bool m_follow_window = false;  ///< the render size follows the picture's room in the window
+    std::array<int, 2> m_size_input{0, 0};
+    bool m_size_editing = false;
+    int m_area_w = 0, m_area_h = 0;
+    Clock::time_point m_area_changed{};
     float m_panel_width = 380.0f;
     ImVec2 m_left_press{0, 0};
     bool m_left_dragging = false, m_left_pressed_on_image = false;
