@@ -23,14 +23,15 @@ sleep 1
 rss() { awk '/VmRSS/ {print $2}' "/proc/$pid/status"; }
 ui_ticks() { awk '{print $14 + $15}' "/proc/$pid/task/$pid/stat"; }
 alive() { kill -0 "$pid" 2> /dev/null; }
-# The built-in combo is the panel's first widget; cover is its first entry (the list opens scrolled to the top).
-open_cover() { xdotool mousemove 110 59 click 1; sleep 0.3; xdotool mousemove 60 84 click 1; sleep 2; }
-# F2 (hide the panel) only comes as a pair below, so that the panel is where open_cover expects it.
+# A measurement starts from one state: a click on the picture (closing any open list), Shift+R (the render
+# settings of the start), Home (cover, the first built-in scene), then B (an A/B reference kept each time,
+# so that one image of that size is held at every measurement).
+open_cover() { xdotool mousemove 700 300 click 1; sleep 0.2; xdotool key shift+r; sleep 0.2; xdotool key Home; sleep 2.5; xdotool key b; sleep 0.5; }
 keys=(w a s d q e r Tab F1 question Escape F12 Left Right Up Down space BackSpace Return 1 2 5 0 period minus x b c
-      ctrl+z ctrl+shift+z ctrl+y Next Prior)
+      ctrl+z ctrl+shift+z ctrl+y Next Prior Home End shift+r)
 warmup=$(( seconds / 4 > 10 ? seconds / 4 : 10 ))
 start=$(date +%s)
-actions=0 switches=0 last_check=$start ticks=$(ui_ticks) baseline=0 rss_start=$(rss) stalls=0
+actions=0 switches=0 last_check=$start last_report=$start ticks=$(ui_ticks) baseline=0 rss_start=$(rss) stalls=0
 while :; do
   now=$(date +%s)
   (( now - start >= seconds )) && break
@@ -60,6 +61,7 @@ while :; do
     fi
     ticks=$t last_check=$now
   fi
+  if (( now - last_report >= 60 )); then echo "soak: $((now - start)) s, $actions actions, resident $(rss) kB"; last_report=$now; fi
 done
 alive || { echo "soak: the viewer died at the end"; exit 1; }
 open_cover

@@ -38,7 +38,10 @@ uint64_t RenderWorker::submit(RenderJob job) {
 }
 
 bool RenderWorker::take_frame(DisplayFrame& out) {
-    std::lock_guard lock(m_frame_mutex);
+    // Never waits: the worker runs at a lower priority, and one preempted while publishing would otherwise
+    // hold the UI thread (a priority inversion). A frame missed now is taken on the next UI frame.
+    std::unique_lock lock(m_frame_mutex, std::try_to_lock);
+    if (!lock.owns_lock()) return false;
     if (m_frame.version <= out.version) return false;
     out = m_frame;
     return true;
@@ -83,6 +86,8 @@ void RenderWorker::run_jobs() {
     Clock::time_point started;
     std::atomic<uint64_t> rays{0};
     std::vector<std::shared_ptr<std::vector<float>>> buffers;  // resolved images, reused once the UI lets go
+    RenderJob next;  // taken from m_pending under the lock, applied outside it
+    bool got_job = false;
 
     for (;;) {
         {
@@ -101,33 +106,48 @@ void RenderWorker::run_jobs() {
             }
             if (m_stop) return;
             if (m_has_pending) {
-                bool keep_ids = !m_pending.geometry_or_camera_changed && ids &&
-                                m_pending.settings.width == job.settings.width && m_pending.settings.height == job.settings.height;
-                job = std::move(m_pending);
+                // Only the hand-off under the lock: the UI may be waiting on it in submit(). Dropping the old
+                // job (perhaps the last reference to a large scene) and applying the new one happen after.
+                next = std::move(m_pending);
+                m_pending = RenderJob{};
                 m_has_pending = false;
                 m_cancel = false;
                 job_number = m_job_number;
-                have_job = true;
-                if (!keep_ids) ids.reset();
-                // Apply the job to the scene the worker owns: tables in place, nothing rebuilt.
-                job.scene->materials = job.materials;
-                job.scene->textures = job.textures;
-                job.scene->refresh_material_features();  // a material may have become a light: pick its kernel
-                for (const RenderJob::Density& d : job.densities) job.scene->set_object_density(d.group, d.object, d.density);
-                if (!pool || pool->thread_count() != job.threads) pool = std::make_unique<ThreadPool>(job.threads);
-                // The accumulation is cleared just before the first full pass, so the first preview is not
-                // kept waiting on it.
-                needs_reset = true;
-                camera = make_camera(job.camera, job.settings.width, job.settings.height, job.scene->render_origin);
-                preview_stage = 0;
-                started = Clock::now();
-                rays = 0;
-                frame = DisplayFrame{};  // (no error: a new job starts clean)
-                frame.job = job_number;
-                frame.width = job.settings.width;
-                frame.height = job.settings.height;
-                frame.object_ids = ids;
+                got_job = true;
             }
+        }
+        if (got_job) {
+            got_job = false;
+            bool keep_ids = !next.geometry_or_camera_changed && ids && next.settings.width == job.settings.width &&
+                            next.settings.height == job.settings.height;
+            job = std::move(next);
+            next = RenderJob{};
+            have_job = true;
+            if (!keep_ids) ids.reset();
+            // Apply the job to the scene the worker owns: tables in place, nothing rebuilt.
+            job.scene->materials = job.materials;
+            job.scene->textures = job.textures;
+            job.scene->refresh_material_features();  // a material may have become a light: pick its kernel
+            for (const RenderJob::Density& d : job.densities) job.scene->set_object_density(d.group, d.object, d.density);
+            if (!pool || pool->thread_count() != job.threads) {
+                pool.reset();  // its threads end before the new ones start
+                pool = std::make_unique<ThreadPool>(job.threads);
+            }
+            // The accumulation is cleared just before the first full pass, so the first preview is not
+            // kept waiting on it.
+            needs_reset = true;
+            camera = make_camera(job.camera, job.settings.width, job.settings.height, job.scene->render_origin);
+            preview_stage = 0;
+            started = Clock::now();
+            rays = 0;
+            frame = DisplayFrame{};  // (no error: a new job starts clean)
+            frame.job = job_number;
+            frame.width = job.settings.width;
+            frame.height = job.settings.height;
+            frame.object_ids = ids;
+            // Resolve buffers of another size are dropped rather than kept at the largest size ever rendered.
+            size_t floats = static_cast<size_t>(job.settings.width) * job.settings.height * 3;
+            std::erase_if(buffers, [&](const auto& b) { return b->size() != floats; });
         }
 
         PassControl control;

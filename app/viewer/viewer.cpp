@@ -25,6 +25,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <malloc.h>
 #include <algorithm>
 #include <array>
 #include <deque>
@@ -280,6 +281,27 @@ private:
         m_first_change_frame_pending = true;
     }
 
+    /// Shift+R: the render settings as the viewer started (size, threads, estimator, sampler, seed, targets,
+    /// exposure, panel shown) and the scene's depth; an edit like any other, so Ctrl+Z brings them back.
+    void reset_render_settings() {
+        m_settings.width = m_options.width;
+        m_settings.height = m_options.height;
+        m_settings.seed = m_options.seed;
+        m_settings.integrator = m_options.integrator;
+        m_settings.sampler = m_options.sampler;
+        m_settings.max_depth = m_scene.defaults.max_depth;
+        m_settings.noise_threshold = 0.0f;
+        m_adaptive = false;
+        m_noise_target = 0.02f;
+        m_follow_window = false;
+        m_threads = m_options.threads > 0 ? m_options.threads : ThreadPool::hardware_threads();
+        m_spp_target = m_options.exit_after_spp;
+        m_paused = false;
+        m_exposure = 1.0f;
+        m_status = "render settings reset to the start-up ones";
+        submit(true);
+    }
+
     /// Page Down / Page Up: the next or previous built-in scene (from a file: the first or last).
     void step_builtin_scene(int step) {
         const auto& all = builtin_scenes();
@@ -374,7 +396,16 @@ private:
         }
         if (m_frame.job == m_job && m_first_change_frame_pending) {
             m_last_response_ms = std::chrono::duration<double, std::milli>(Clock::now() - m_change_time).count();
-            if (m_scene_shown) m_response_ms.push_back(m_last_response_ms);  // not a scene's first appearance
+            if (m_scene_shown) {  // not a scene's first appearance
+                if (m_response_ms.size() >= 100000) m_response_ms.erase(m_response_ms.begin(), m_response_ms.begin() + 50000);
+                m_response_ms.push_back(m_last_response_ms);
+            }
+            if (!m_scene_shown) {
+                // The worker has dropped the previous scene for this one: give what it freed back to the
+                // system, or glibc keeps it in the arenas of every thread that ever rendered (and the resident
+                // size would rise with each larger scene visited and never fall).
+                malloc_trim(0);
+            }
             m_scene_shown = true;
             m_first_change_frame_pending = false;
         }
@@ -658,11 +689,17 @@ private:
             if (ctrl) in.forward = in.back = in.left = in.right = in.down = in.up = false;  // Ctrl+S, Ctrl+Q, ...
             in.fast = down(GLFW_KEY_LEFT_SHIFT) || down(GLFW_KEY_RIGHT_SHIFT);
             if (pressed(GLFW_KEY_TAB)) m_controller.toggle_mode();
-            if (pressed(GLFW_KEY_R)) {
+            if (pressed(GLFW_KEY_R) && in.fast) {
+                reset_render_settings();
+            } else if (pressed(GLFW_KEY_R)) {
                 m_camera = m_scene.camera;
                 m_controller.reset(m_camera);
                 m_status = "camera reset to the scene's";
                 submit(true);
+            }
+            if (pressed(GLFW_KEY_HOME) || pressed(GLFW_KEY_END)) {
+                const auto& all = builtin_scenes();
+                open_scene(std::string(pressed(GLFW_KEY_HOME) ? all.front().name : all.back().name));
             }
             if (pressed(GLFW_KEY_F12)) save_screenshot();
             if (pressed(GLFW_KEY_F1)) m_show_help = !m_show_help;
@@ -978,10 +1015,12 @@ private:
             {"click", "select the object under the cursor"},
             {"Ctrl + click", "focus on the surface under the cursor"},
             {"R", "reset to the scene's camera"},
+            {"Shift + R", "reset the render settings to the start-up ones"},
             {"F12", "save a screenshot (PNG and linear EXR)"},
             {"F1 or ?", "show or hide this help"},
             {"F2", "hide or show the panel"},
             {"Page Down / Up", "next / previous built-in scene"},
+            {"Home / End", "first / last built-in scene"},
             {"B", "keep the picture as the reference A"},
             {"C", "split view: A at the left of the divider (drag it), the live render at the right"},
             {"Ctrl + Z", "undo (camera, material and render-setting edits; 256 steps)"},
