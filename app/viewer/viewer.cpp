@@ -1296,6 +1296,12 @@ private:
 }  // namespace
 
 int run_viewer(const ViewerOptions& options) {
+    // One malloc arena for the whole viewer, before any thread starts. With glibc's default of one per
+    // thread that allocates (render pool, worker, writer, Mesa's), memory freed by one scene stays in the
+    // arenas of threads that allocated it, and the resident size drifts up as scenes are visited: a 300 s
+    // soak grew 181 -> 201 MB with the default and 167 -> 174 MB (4.4%) with one arena. Rendering allocates
+    // nothing per ray, so the shared arena costs no speed where it matters.
+    mallopt(M_ARENA_MAX, 1);
     const char* display = std::getenv("DISPLAY");
     const char* wayland = std::getenv("WAYLAND_DISPLAY");
     if ((!display || !*display) && (!wayland || !*wayland)) {
