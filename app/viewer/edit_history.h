@@ -37,24 +37,10 @@ public:
 
     /// The state before the last step, or nothing when there is none. A change not yet observed counts as
     /// the last step.
-    std::optional<State> undo(const State& now) {
-        observe(now, false);
-        if (m_undo.empty()) return std::nullopt;
-        m_redo.push_back(std::move(m_committed));
-        m_committed = std::move(m_undo.back());
-        m_undo.pop_back();
-        return m_committed;
-    }
+    std::optional<State> undo(const State& now) { return step(now, m_undo, m_redo); }
 
     /// The state the last undo left, or nothing (none, or an edit since).
-    std::optional<State> redo(const State& now) {
-        observe(now, false);
-        if (m_redo.empty()) return std::nullopt;
-        m_undo.push_back(std::move(m_committed));
-        m_committed = std::move(m_redo.back());
-        m_redo.pop_back();
-        return m_committed;
-    }
+    std::optional<State> redo(const State& now) { return step(now, m_redo, m_undo); }
 
     /// The state of the last step (what undo returns to after a change).
     const State& committed() const { return m_committed; }
@@ -63,6 +49,16 @@ public:
     size_t max_steps() const { return m_max_steps; }
 
 private:
+    /// Moves the committed state onto `to` and makes the newest of `from` the committed one.
+    std::optional<State> step(const State& now, std::deque<State>& from, std::deque<State>& to) {
+        observe(now, false);
+        if (from.empty()) return std::nullopt;
+        to.push_back(std::move(m_committed));
+        m_committed = std::move(from.back());
+        from.pop_back();
+        return m_committed;
+    }
+
     size_t m_max_steps;
     State m_committed{};
     std::deque<State> m_undo, m_redo;

@@ -581,9 +581,17 @@ double farthest(const DBounds& b, DVec3 origin) {
     return m;
 }
 
-std::string format_reach(double d) {
-    char buffer[32];
-    std::snprintf(buffer, sizeof buffer, "%.3g", d);
+double farthest(DVec3 p, DVec3 origin) {
+    DBounds b;
+    b.expand(p);
+    return farthest(b, origin);
+}
+
+/// The end of every message refusing a far coordinate: how far, and the limit.
+std::string beyond_limit(const std::string& lies, double reach) {
+    char buffer[160];
+    std::snprintf(buffer, sizeof buffer, " %s %.3g from the %s centre; at most %.0e is supported (single precision)",
+                  lies.c_str(), reach, lies == "reach" ? "group's" : "scene's", max_coordinate);
     return buffer;
 }
 
@@ -865,8 +873,7 @@ private:
             if (info.has_bounded) {
                 double reach = farthest(info.bounds, info.origin);
                 if (!(reach <= max_coordinate))
-                    return fail(group_where + ": its objects reach " + format_reach(reach) +
-                                " from the group's centre; at most 1e+18 is supported (single precision)");
+                    return fail(group_where + ": its objects" + beyond_limit("reach", reach));
             }
             // Boxes are kept in float relative to the group's origin: one too thin to survive that rounding is
             // refused rather than rendered as something else.
@@ -917,14 +924,10 @@ private:
         if (!world.empty()) {
             double reach = farthest(world, m_out.render_origin);
             if (!(reach <= max_coordinate))
-                return fail("scene: instances place objects " + format_reach(reach) +
-                            " from the scene's centre; at most 1e+18 is supported (single precision)");
+                return fail("scene: instances" + beyond_limit("place objects", reach));
         }
-        DBounds eye;
-        eye.expand(m_scene.camera.look_from);
-        if (double reach = farthest(eye, m_out.render_origin); !(reach <= max_coordinate))
-            return fail("camera: look_from lies " + format_reach(reach) +
-                        " from the scene's centre; at most 1e+18 is supported (single precision)");
+        if (double reach = farthest(m_scene.camera.look_from, m_out.render_origin); !(reach <= max_coordinate))
+            return fail("camera: look_from" + beyond_limit("lies", reach));
         for (Texture& t : m_out.textures) {
             size_t i = static_cast<size_t>(&t - m_out.textures.data());
             const TextureDesc& desc = m_scene.textures[i];
@@ -943,11 +946,9 @@ private:
                 if (!plane) continue;
                 PlanePrim p;
                 DVec3 point = render_from_group.point(plane->point);
-                DBounds at;
-                at.expand(point);
-                if (double reach = farthest(at, DVec3(0.0)); !(reach <= max_coordinate))
-                    return fail("group '" + group.name + "' object " + std::to_string(i) + ": plane point lies " +
-                                format_reach(reach) + " from the scene's centre; at most 1e+18 is supported (single precision)");
+                if (double reach = farthest(point, DVec3(0.0)); !(reach <= max_coordinate))
+                    return fail("group '" + group.name + "' object " + std::to_string(i) + ": plane point" +
+                                beyond_limit("lies", reach));
                 p.plane.point = to_float(point);
                 p.plane.normal = to_float(glm::normalize(render_from_group.normal(DVec3(plane->normal))));
                 p.axis = plane_axis(p.plane);
