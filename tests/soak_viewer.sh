@@ -2,9 +2,12 @@
 # A soak test of the real viewer under Xvfb: for SECONDS, random key taps, mouse moves, clicks, drags and
 # wheel steps anywhere in the window (the panel included, so its widgets get random edits), and every so
 # often a scene switch (Page Down / Up) or the panel hidden and shown (F2). Every 2 s it checks that the process is alive and that its UI
-# thread ran (its CPU time moved: a hung loop would not), and samples the resident size. The warm-up opens
-# every built-in scene once (so that the allocator's high-water mark is reached) and then cover; after it,
-# the resident size, measured each time on cover, must not grow by more than 5%. Prints duration, actions, crashes and resident sizes; exit 1 on any failure.
+# thread ran (its CPU time moved: a hung loop would not), and samples the resident size. The warm-up taps
+# every key of the random set once, shows the help, the split view and a screenshot, and opens every
+# built-in scene once (so that the allocator's and Mesa's high-water marks are reached), then cover; after
+# it, the resident size, measured each time on cover as the median of five readings a second apart, must
+# not grow by more than 5%. Prints duration, actions, crashes and resident sizes; exit 1 on any failure
+# (with the viewer's memory map summary and log).
 #   tests/soak_viewer.sh GLINT SECONDS [WORK_DIR]
 set -euo pipefail
 glint=$(realpath "$1")
@@ -26,10 +29,17 @@ alive() { kill -0 "$pid" 2> /dev/null; }
 # A measurement starts from one state: a click on the picture (closing any open list), Shift+R (the render
 # settings of the start), Home (cover, the first built-in scene), then B (an A/B reference kept each time,
 # so that one image of that size is held at every measurement).
-open_cover() { xdotool mousemove 700 300 click 1; sleep 0.2; xdotool key shift+r; sleep 0.2; xdotool key Home; sleep 2.5; xdotool key b; sleep 0.5; }
+open_cover() { xdotool mousemove 700 300 click 1; sleep 0.2; xdotool key Escape shift+r; sleep 0.2; xdotool key Home; sleep 2.5; xdotool key b; sleep 1; }
+# The median of five readings a second apart: one reading can catch a pass's or a screenshot's passing buffer.
+measure() { for _ in 1 2 3 4 5; do rss; sleep 1; done | sort -n | sed -n 3p; }
+warm_up() {
+  for k in "${keys[@]}"; do xdotool key "$k"; sleep 0.3; done
+  xdotool key F1; sleep 0.5; xdotool key F1 b c; sleep 1; xdotool key F12; sleep 1; xdotool key c F2; sleep 0.5; xdotool key F2
+  for _ in $(seq 0 11); do xdotool key Next; sleep 1.5; done
+}
 keys=(w a s d q e r Tab F1 question Escape F12 Left Right Up Down space BackSpace Return 1 2 5 0 period minus x b c
       ctrl+z ctrl+shift+z ctrl+y Next Prior Home End shift+r)
-warmup=$(( seconds / 4 > 10 ? seconds / 4 : 10 ))
+warmup=$(( seconds / 10 > 5 ? seconds / 10 : 5 ))  # random actions first, then the warm-up (about 45 s)
 start=$(date +%s)
 actions=0 switches=0 last_check=$start last_report=$start ticks=$(ui_ticks) baseline=0 rss_start=$(rss) stalls=0
 while :; do
@@ -37,8 +47,7 @@ while :; do
   (( now - start >= seconds )) && break
   alive || { echo "soak: the viewer died after $((now - start)) s, $actions actions"; tail -5 viewer.log; exit 1; }
   if (( baseline == 0 && now - start >= warmup )); then
-    for i in $(seq 0 11); do xdotool key Next; sleep 1.5; done
-    open_cover; baseline=$(rss); echo "soak: after warm-up ($((now - start)) s and every scene once) resident ${baseline} kB on cover"
+    warm_up; open_cover; baseline=$(measure); echo "soak: after warm-up ($(( $(date +%s) - start )) s: every key, the help, the split view, a screenshot and every scene once) resident ${baseline} kB on cover"
   fi
   x=$((RANDOM % 960)) y=$((RANDOM % 600))
   case $((RANDOM % 10)) in
@@ -65,11 +74,14 @@ while :; do
 done
 alive || { echo "soak: the viewer died at the end"; exit 1; }
 open_cover
-rss_end=$(rss)
+rss_end=$(measure)
+summary=$(grep -E '^(Rss|Anonymous|Pss_File)' "/proc/$pid/smaps_rollup" | tr -s ' ' | paste -sd ' ')
 kill "$pid"; wait "$pid" 2> /dev/null || true
 echo "soak: ${seconds} s, ${actions} actions (${switches} scene switches), 0 crashes, ${stalls} stalls; resident ${rss_start} kB at start, ${baseline} kB after warm-up, ${rss_end} kB at the end (cover each time)"
 (( stalls == 0 )) || { echo "soak: the UI stalled"; exit 1; }
 (( baseline > 0 )) || { echo "soak: too short for a warm-up"; exit 1; }
-if (( rss_end * 100 > baseline * 105 )); then echo "soak: resident size grew by more than 5%"; exit 1; fi
+if (( rss_end * 100 > baseline * 105 )); then
+  echo "soak: resident size grew by more than 5% (at the end: $summary)"; tail -20 viewer.log; exit 1
+fi
 echo "soak: passed"
 INNER
