@@ -165,12 +165,14 @@ bool intersect_media_leaf(const Blas& blas, uint32_t inst_index, uint32_t block_
 }
 
 /// The nearest hit in one BLAS of a ray in its object space, or with `any_hit` the first found; K holds
-/// the kernel_feature bits compiled in. Media leaves go to `deferred` while it has room.
-template <bool any_hit, uint32_t K>
+/// the kernel_feature bits compiled in. Media leaves go to `deferred` while it has room. With `leaf_root`,
+/// a BLAS small enough for one leaf block (a box, a room of quads) is tested inline, without a call into
+/// the traversal: for the TLAS's leaves, where an instance is often one.
+template <bool any_hit, uint32_t K, bool leaf_root = false>
 bool intersect_blas(const Blas& blas, uint32_t inst_index, const Ray& r, float world_length, float t_min, float& t_max,
                     Hit* hit, DeferredMedia& deferred) {
     constexpr bool motion = (K & kernel_feature::motion) != 0;
-    return traverse_wide_bvh<any_hit>(blas.bvh, r, t_min, t_max, [&](WideRef leaf, float& tmax) __attribute__((always_inline)) {
+    auto test_leaf = [&](WideRef leaf, float& tmax) __attribute__((always_inline)) {
         float t;
         Vec2 uv(0.0f);
         int face = 0;
@@ -203,7 +205,9 @@ bool intersect_blas(const Blas& blas, uint32_t inst_index, const Ray& r, float w
                 return intersect_media_leaf<any_hit>(blas, inst_index, leaf.index, r, world_length, t_min, tmax, hit);
             }
         }
-    });
+    };
+    if (leaf_root && blas.bvh.root.kind != wide_node) return blas.bvh.root.kind != wide_empty && test_leaf(blas.bvh.root, t_max);
+    return traverse_wide_bvh<any_hit>(blas.bvh, r, t_min, t_max, test_leaf);
 }
 
 template <bool any_hit, uint32_t K>
@@ -239,7 +243,7 @@ bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, fl
             const InstancePrim& inst = scene.instances[inst_index];
             // Without transformed instances the ray goes in as it is, with no copy through to_object.
             const Ray& r = (K & kernel_feature::transforms) != 0 ? object_ray = to_object(inst, ray) : ray;
-            found |= intersect_blas<any_hit, K>(scene.blases[inst.blas], inst_index, r, world_length, t_min, tmax, hit, deferred);
+            found |= intersect_blas<any_hit, K, true>(scene.blases[inst.blas], inst_index, r, world_length, t_min, tmax, hit, deferred);
             if (any_hit && found) break;
         }
         return found;
@@ -250,11 +254,12 @@ bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, fl
 
 /// Whether a surface lies along the ray in (0, t_max) in one BLAS (the ray in its object space), adding to
 /// `optical_depth` the density times the world length of the ray's part inside each medium before t_max.
-template <uint32_t K>
+/// With `leaf_root`, a BLAS of one leaf block is tested inline (as intersect_blas).
+template <uint32_t K, bool leaf_root = false>
 bool shadow_blas(const Blas& blas, const Ray& r, float world_length, float t_max, float& optical_depth) {
     constexpr bool motion = (K & kernel_feature::motion) != 0;
     float tm = t_max;
-    return traverse_wide_bvh<true>(blas.bvh, r, 0.0f, tm, [&](WideRef leaf, float& tmax) __attribute__((always_inline)) {
+    auto test_leaf = [&](WideRef leaf, float& tmax) __attribute__((always_inline)) {
         float t;
         Vec2 uv(0.0f);
         int face = 0;
@@ -282,7 +287,9 @@ bool shadow_blas(const Blas& blas, const Ray& r, float world_length, float t_max
                     }
                 return false;  // media attenuate; only surfaces block
         }
-    });
+    };
+    if (leaf_root && blas.bvh.root.kind != wide_node) return blas.bvh.root.kind != wide_empty && test_leaf(blas.bvh.root, tm);
+    return traverse_wide_bvh<true>(blas.bvh, r, 0.0f, tm, test_leaf);
 }
 
 template <uint32_t K>
@@ -303,7 +310,7 @@ float scene_transmittance(const CompiledScene& scene, const Ray& ray, float t_ma
                 const InstancePrim& inst = scene.instances[inst_index];
                 Ray object_ray;
                 const Ray& r = (K & kernel_feature::transforms) != 0 ? object_ray = to_object(inst, ray) : ray;
-                if (shadow_blas<K>(scene.blases[inst.blas], r, world_length, t_max, optical_depth)) return true;
+                if (shadow_blas<K, true>(scene.blases[inst.blas], r, world_length, t_max, optical_depth)) return true;
             }
             return false;
         });
