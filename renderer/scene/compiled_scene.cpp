@@ -104,7 +104,7 @@ Ray to_object(const InstancePrim& inst, const Ray& ray) {
     return r;
 }
 
-bool intersect_planes(const std::vector<PlanePrim>& planes, const Ray& ray, float t_min, float& t_max, Hit* hit) {
+GLINT_HOT_INLINE bool intersect_planes(const std::vector<PlanePrim>& planes, const Ray& ray, float t_min, float& t_max, Hit* hit) {
     bool any = false;
     for (uint32_t i = 0; i < planes.size(); ++i) {
         float t;
