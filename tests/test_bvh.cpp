@@ -1,6 +1,7 @@
 #include "test_util.h"
 
 #include "math/sampling.h"
+#include "scene/builtin_scenes.h"
 
 using namespace glint;
 using glint::test::compile_ok;
@@ -298,4 +299,81 @@ TEST(Bvh, ParallelBuildGivesTheSerialBuildsTreeNodeForNode) {
                     a.bounds.upper == b.bounds.upper)
             << "node " << i;
     }
+}
+
+namespace {
+
+/// A room of quads with `boxes` rotated boxes in it, each its own group placed once by a rotation and a
+/// translation, as the Cornell box's two are.
+Scene room_with_rotated_boxes(uint64_t seed, int boxes) {
+    Rng rng(seed, 5);
+    Scene s;
+    uint32_t m = add_lambertian(s, Color(0.7f));
+    Group& root = s.groups[0];
+    root.objects.push_back({QuadShape{DVec3(-10, -10, -10), DVec3(20, 0, 0), DVec3(0, 20, 0)}, m});
+    root.objects.push_back({QuadShape{DVec3(-10, -10, -10), DVec3(0, 0, 20), DVec3(20, 0, 0)}, m});
+    root.objects.push_back({QuadShape{DVec3(-10, -10, -10), DVec3(0, 20, 0), DVec3(0, 0, 20)}, m});
+    root.objects.push_back({SphereShape{DVec3(6, -7, 6), 2.0f, std::nullopt}, m});
+    for (int k = 0; k < boxes; ++k) {
+        uint32_t g = s.add_group("box" + std::to_string(k));
+        DVec3 size(1.0 + 4.0 * rng.next_float(), 1.0 + 6.0 * rng.next_float(), 1.0 + 4.0 * rng.next_float());
+        s.groups[g].objects.push_back({BoxShape{DVec3(0.0), size}, m});
+        s.groups[0].instances.push_back({g,
+                                         {{TransformStep::Kind::rotate, DVec3(0, 1, 0), 360.0f * rng.next_float()},
+                                          {TransformStep::Kind::translate, DVec3(random_vec(rng, -8, 4)), 0}}});
+    }
+    return s;
+}
+
+}  // namespace
+
+// Scenes of one identity group and boxes placed each by its own transform skip the TLAS (the boxes are
+// tested in one OrientedBoxBlock): the nearest hit, any-hit and transmittance queries must give exactly what
+// the TLAS over the same instances gives, distance, instance, primitive and face alike.
+TEST(OrientedBoxes, SameHitsAsTheTlasOverTheSameInstancesBitForBit) {
+    EXPECT_EQ(compile_ok(*make_builtin_scene("cornell-box")).oriented_boxes.count, 2);
+    EXPECT_EQ(compile_ok(*make_builtin_scene("cornell-smoke")).oriented_boxes.count, 0);  // media boxes
+    EXPECT_EQ(compile_ok(random_scene(1)).oriented_boxes.count, 0);  // groups of many objects
+    int box_hits = 0, blocked = 0;
+    for (uint64_t seed = 1; seed <= 4; ++seed) {
+        CompiledScene fast = compile_ok(room_with_rotated_boxes(seed, 1 + static_cast<int>(seed) % simd_width));
+        ASSERT_GT(fast.oriented_boxes.count, 0);
+        CompiledScene tlas = fast;
+        tlas.oriented_boxes.count = 0;  // the general path
+        Rng rng(seed, 17);
+        for (int i = 0; i < 4000; ++i) {
+            Ray r;
+            r.origin = random_vec(rng, -12, 12);
+            if (i % 2 == 0) {
+                r.direction = sample_uniform_sphere(Vec2(rng.next_float(), rng.next_float()));
+            } else {  // at a box's corner or edge, where faces meet
+                const InstancePrim& inst = fast.instances[fast.oriented_boxes.instance[i % fast.oriented_boxes.count]];
+                const Aabb& box = fast.blases[inst.blas].boxes[0];
+                Vec3 p(rng.next_float() < 0.5f ? box.lower.x : box.upper.x, rng.next_float() < 0.5f ? box.lower.y : box.upper.y,
+                       rng.next_float() < 0.5f ? box.lower.z : box.upper.z);
+                p[i % 3] = box.lower[i % 3] + (box.upper[i % 3] - box.lower[i % 3]) * rng.next_float();
+                r.direction = inst.world_from_object.point(p) - r.origin;
+            }
+            r.key = rng.next_u32();
+            Hit a, b;
+            bool ha = fast.intersect(r, 0.0f, infinity, &a), hb = tlas.intersect(r, 0.0f, infinity, &b);
+            ASSERT_EQ(ha, hb) << "seed " << seed << " ray " << i;
+            if (ha) {
+                ASSERT_EQ(a.t, b.t) << "seed " << seed << " ray " << i;
+                ASSERT_EQ(a.instance, b.instance);
+                ASSERT_EQ(a.prim, b.prim);
+                ASSERT_EQ(a.face, b.face);
+                ASSERT_EQ(a.uv, b.uv);
+                box_hits += a.instance != fast.box_scene_root;
+            }
+            for (float t_max : {ha ? a.t : 10.0f, ha ? a.t * 1.001f : infinity, 20.0f * rng.next_float()}) {
+                bool o = fast.occluded(r, t_max);
+                ASSERT_EQ(o, tlas.occluded(r, t_max)) << "seed " << seed << " ray " << i;
+                ASSERT_EQ(fast.transmittance(r, t_max), tlas.transmittance(r, t_max)) << "seed " << seed << " ray " << i;
+                blocked += o;
+            }
+        }
+    }
+    EXPECT_GT(box_hits, 3000);  // the boxes are hit often: the comparison is not vacuous
+    EXPECT_GT(blocked, 3000);
 }

@@ -71,6 +71,8 @@ inline F4 copysign(F4 magnitude, F4 sign) {
     __m128 s = _mm_set1_ps(-0.0f);
     return _mm_or_ps(_mm_andnot_ps(s, magnitude.v), _mm_and_ps(s, sign.v));
 }
+/// Lanes whose sign bit is set (std::signbit per lane: -0 and negative NaNs included).
+inline Mask4 sign_mask(F4 a) { return _mm_castsi128_ps(_mm_srai_epi32(_mm_castps_si128(a.v), 31)); }
 /// max(a, b) that returns b when either is NaN: maxps, the scalar `a > b ? a : b`.
 inline F4 max_or_second(F4 a, F4 b) { return _mm_max_ps(a.v, b.v); }
 /// min(a, b) that returns b when either is NaN: minps, the scalar `a < b ? a : b`.
@@ -123,6 +125,7 @@ inline F8 copysign(F8 magnitude, F8 sign) {
     __m256 s = _mm256_set1_ps(-0.0f);
     return _mm256_or_ps(_mm256_andnot_ps(s, magnitude.v), _mm256_and_ps(s, sign.v));
 }
+inline Mask8 sign_mask(F8 a) { return _mm256_castsi256_ps(_mm256_srai_epi32(_mm256_castps_si256(a.v), 31)); }
 inline F8 max_or_second(F8 a, F8 b) { return _mm256_max_ps(a.v, b.v); }
 inline F8 min_or_second(F8 a, F8 b) { return _mm256_min_ps(a.v, b.v); }
 #endif

@@ -235,6 +235,26 @@ bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, fl
             return finish(intersect_blas<any_hit, K>(scene.blases[scene.instances[0].blas], 0, ray, world_length, t_min,
                                                      t_max, hit, deferred) ||
                           any);
+    if constexpr ((K & kernel_feature::transforms) != 0)
+        if (scene.oriented_boxes.count > 0) {
+            // One identity instance and boxes each placed by its own transform: the instance's BLAS with the
+            // ray as it is, then every box in one block.
+            const uint32_t root = scene.box_scene_root;
+            any |= intersect_blas<any_hit, K, true>(scene.blases[scene.instances[root].blas], root, ray, world_length, t_min,
+                                                    t_max, hit, deferred);
+            if (any_hit && any) return true;
+            float t;
+            int face = 0;
+            const OrientedBoxBlock& boxes = scene.oriented_boxes;
+            int lane = intersect_oriented_box_block(boxes, ray, t_min, t_max, &t, &face);
+            if (lane >= 0) {
+                t_max = t;
+                *hit = {t, boxes.instance[lane], boxes.prim[lane], Vec2(0.0f), static_cast<uint8_t>(face), SurfaceKind::closed};
+                any = true;
+                if (any_hit) return true;
+            }
+            return finish(any);
+        }
     Ray object_ray;
     any |= traverse_wide_bvh<any_hit>(scene.tlas, ray, t_min, t_max, [&](WideRef leaf, float& tmax) {
         bool found = false;
@@ -302,6 +322,12 @@ float scene_transmittance(const CompiledScene& scene, const Ray& ray, float t_ma
     bool blocked;
     if ((K & kernel_feature::transforms) == 0 && scene.instances.size() == 1) {
         blocked = shadow_blas<K>(scene.blases[scene.instances[0].blas], ray, world_length, t_max, optical_depth);
+    } else if ((K & kernel_feature::transforms) != 0 && scene.oriented_boxes.count > 0) {  // as in intersect_scene
+        float t;
+        int face;
+        blocked = shadow_blas<K, true>(scene.blases[scene.instances[scene.box_scene_root].blas], ray, world_length, t_max,
+                                       optical_depth) ||
+                  intersect_oriented_box_block(scene.oriented_boxes, ray, 0.0f, t_max, &t, &face) >= 0;
     } else {
         float tm = t_max;
         blocked = traverse_wide_bvh<true>(scene.tlas, ray, 0.0f, tm, [&](WideRef leaf, float&) {
@@ -667,12 +693,39 @@ public:
             m_out.tlas_blocks.push_back(ItemBlock::of(items));
             return static_cast<uint32_t>(m_out.tlas_blocks.size() - 1);
         }, tlas_leaf_items);
+        collect_oriented_boxes();
         m_out.features.planes = !m_out.planes.empty();
         m_out.refresh_material_features();
         return std::move(m_out);
     }
 
 private:
+    /// CompiledScene::oriented_boxes, when the instances allow it.
+    void collect_oriented_boxes() {
+        const auto& instances = m_out.instances;
+        if (instances.size() < 2 || instances.size() > static_cast<size_t>(simd_width) + 1) return;
+        int identities = 0;
+        for (uint32_t i = 0; i < instances.size(); ++i) {
+            const InstancePrim& inst = instances[i];
+            const Blas& blas = m_out.blases[inst.blas];
+            if (inst.identity) {
+                ++identities;
+                m_out.box_scene_root = i;
+            } else if (blas.prims.size() != 1 || blas.prims[0].type != PrimType::box) {
+                return;
+            }
+        }
+        if (identities != 1) return;
+        OrientedBoxBlock block = OrientedBoxBlock::make_empty();
+        for (uint32_t i = 0; i < instances.size(); ++i) {
+            const InstancePrim& inst = instances[i];
+            if (inst.identity) continue;
+            const Blas& blas = m_out.blases[inst.blas];
+            block.set(block.count++, inst.object_from_world, blas.boxes[blas.prims[0].index], i, 0);
+        }
+        m_out.oriented_boxes = block;
+    }
+
     bool fail(std::string message) {
         m_error = std::move(message);
         return false;

@@ -6,6 +6,7 @@
 
 #include "accel/wide_bvh.h"
 #include "geometry/box_block.h"
+#include "geometry/oriented_box_block.h"
 #include "geometry/plane.h"
 #include "geometry/quad_block.h"
 #include "geometry/sphere_block.h"
@@ -146,6 +147,12 @@ public:
     std::vector<InstancePrim> instances;
     WideBvh tlas;
     std::vector<ItemBlock> tlas_blocks;  ///< the TLAS's leaves: indices into instances
+    /// When every instance but one identity instance (box_scene_root) is a transformed group of exactly one
+    /// surface box, at most simd_width of them (the Cornell box): those boxes, which queries test in one
+    /// block after the identity instance's BLAS instead of traversing the TLAS; count 0 otherwise. Hits name
+    /// the instances, as the TLAS's would.
+    OrientedBoxBlock oriented_boxes = OrientedBoxBlock::make_empty();
+    uint32_t box_scene_root = 0;
     std::vector<PlanePrim> planes;
     std::vector<Texture> textures;
     std::vector<Image> images;
