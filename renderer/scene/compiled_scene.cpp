@@ -169,7 +169,7 @@ bool intersect_media_leaf(const Blas& blas, uint32_t inst_index, uint32_t block_
 /// a BLAS small enough for one leaf block (a box, a room of quads) is tested inline, without a call into
 /// the traversal: for the TLAS's leaves, where an instance is often one.
 template <bool any_hit, uint32_t K, bool leaf_root = false>
-bool intersect_blas(const Blas& blas, uint32_t inst_index, const Ray& r, float world_length, float t_min, float& t_max,
+GLINT_HOT_INLINE bool intersect_blas_inline(const Blas& blas, uint32_t inst_index, const Ray& r, float world_length, float t_min, float& t_max,
                     Hit* hit, DeferredMedia& deferred) {
     constexpr bool motion = (K & kernel_feature::motion) != 0;
     auto test_leaf = [&](WideRef leaf, float& tmax) __attribute__((always_inline)) {
@@ -210,6 +210,13 @@ bool intersect_blas(const Blas& blas, uint32_t inst_index, const Ray& r, float w
     return traverse_wide_bvh<any_hit>(blas.bvh, r, t_min, t_max, test_leaf);
 }
 
+/// intersect_blas_inline as a call: for the TLAS's leaves, where inlining it would only grow the loop.
+template <bool any_hit, uint32_t K, bool leaf_root = false>
+bool intersect_blas(const Blas& blas, uint32_t inst_index, const Ray& r, float world_length, float t_min, float& t_max,
+                    Hit* hit, DeferredMedia& deferred) {
+    return intersect_blas_inline<any_hit, K, leaf_root>(blas, inst_index, r, world_length, t_min, t_max, hit, deferred);
+}
+
 template <bool any_hit, uint32_t K>
 bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, float t_max, Hit* hit) {
     // Unbounded planes first: a plane hit shortens t_max before the BVH is entered.
@@ -232,7 +239,7 @@ bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, fl
     // with transformed instances never is one.)
     if constexpr ((K & kernel_feature::transforms) == 0)
         if (scene.instances.size() == 1)
-            return finish(intersect_blas<any_hit, K>(scene.blases[scene.instances[0].blas], 0, ray, world_length, t_min,
+            return finish(intersect_blas_inline<any_hit, K>(scene.blases[scene.instances[0].blas], 0, ray, world_length, t_min,
                                                      t_max, hit, deferred) ||
                           any);
     if constexpr ((K & kernel_feature::transforms) != 0)
@@ -240,8 +247,8 @@ bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, fl
             // One identity instance and boxes each placed by its own transform: the instance's BLAS with the
             // ray as it is, then every box in one block.
             const uint32_t root = scene.box_scene_root;
-            any |= intersect_blas<any_hit, K, true>(scene.blases[scene.instances[root].blas], root, ray, world_length, t_min,
-                                                    t_max, hit, deferred);
+            any |= intersect_blas_inline<any_hit, K, true>(scene.blases[scene.instances[root].blas], root, ray, world_length,
+                                                           t_min, t_max, hit, deferred);
             if (any_hit && any) return true;
             float t;
             int face = 0;
