@@ -26,7 +26,7 @@ sleep 1
 rss() { awk '/VmRSS/ {print $2}' "/proc/$pid/status"; }
 ui_ticks() { awk '{print $14 + $15}' "/proc/$pid/task/$pid/stat"; }
 alive() { kill -0 "$pid" 2> /dev/null; }
-# A measurement starts from one state: a click on the picture (closing any open list), Shift+R (the render
+# A measurement starts from one state: a click on the picture (closing any open list), Escape, Shift+R (the render
 # settings of the start), Home (cover, the first built-in scene), then B (an A/B reference kept each time,
 # so that one image of that size is held at every measurement).
 open_cover() { xdotool mousemove 700 300 click 1; sleep 0.2; xdotool key Escape shift+r; sleep 0.2; xdotool key Home; sleep 2.5; xdotool key b; sleep 1; }

@@ -25,13 +25,38 @@ struct alignas(32) BoxBlock {
     }
 };
 
+/// One axis of a slab test a register at a time: each lane's interval [enter, exit] narrowed by its near and
+/// far plane distances t0, t1 (faces f0, f1); a NaN distance fails its comparison and leaves the lane as it is.
+template <class F>
+GLINT_HOT_INLINE void narrow_slabs(F t0, F t1, F f0, F f1, F& enter, F& exit, F& near_face, F& far_face) {
+    typename F::Mask m0 = t0 > enter, m1 = t1 < exit;
+    enter = select(m0, t0, enter);
+    near_face = select(m0, f0, near_face);
+    exit = select(m1, t1, exit);
+    far_face = select(m1, f1, far_face);
+}
+
+/// The lane of the nearest box surface in (t_min, t_max) once every axis has narrowed [enter, exit], or -1:
+/// its entry if that lies in the range, else its exit; distance in `t`, face in `face`, the lowest lane on a tie.
+template <class F>
+GLINT_HOT_INLINE int nearest_slab_hit(F enter, F exit, F near_face, F far_face, float t_min, float t_max, float* t, int* face) {
+    using Mask = typename F::Mask;
+    Mask real = enter <= exit;
+    F tmin(t_min), tmax(t_max);
+    Mask near_ok = (enter > tmin) & (enter < tmax), far_ok = (exit > tmin) & (exit < tmax);
+    int hits = (real & (near_ok | far_ok)).bits();
+    if (!hits) return -1;
+    int best = nearest_lane(hits, select(near_ok, enter, exit), t_max, t);
+    *face = static_cast<int>(select(near_ok, near_face, far_face)[best]);
+    return best;
+}
+
 /// The lane of the nearest box of the block whose surface the ray meets in (t_min, t_max), or -1, with its
 /// distance in `t` and face in `face`. Computes exactly what intersect_box() does for each box: the near and
 /// far planes of an axis follow the sign bit of the reciprocal direction, the same for every lane, and a NaN
 /// slab distance fails the comparisons that would take it.
 GLINT_HOT_INLINE int intersect_box_block(const BoxBlock& k, const Ray& ray, float t_min, float t_max, float* t, int* face) {
     using F = WideF;
-    using Mask = typename F::Mask;
     F enter(-infinity), exit(infinity), near_face(0.0f), far_face(0.0f);
     for (int axis = 0; axis < 3; ++axis) {
         float inv = 1.0f / ray.direction[axis];
@@ -43,20 +68,9 @@ GLINT_HOT_INLINE int intersect_box_block(const BoxBlock& k, const Ray& ray, floa
             std::swap(t0, t1);
             std::swap(f0, f1);
         }
-        Mask m0 = t0 > enter, m1 = t1 < exit;
-        enter = select(m0, t0, enter);
-        near_face = select(m0, f0, near_face);
-        exit = select(m1, t1, exit);
-        far_face = select(m1, f1, far_face);
+        narrow_slabs(t0, t1, f0, f1, enter, exit, near_face, far_face);
     }
-    Mask real = enter <= exit;
-    F tmin(t_min), tmax(t_max);
-    Mask near_ok = (enter > tmin) & (enter < tmax), far_ok = (exit > tmin) & (exit < tmax);
-    int hits = (real & (near_ok | far_ok)).bits();
-    if (!hits) return -1;
-    int best = nearest_lane(hits, select(near_ok, enter, exit), t_max, t);
-    *face = static_cast<int>(select(near_ok, near_face, far_face)[best]);
-    return best;
+    return nearest_slab_hit(enter, exit, near_face, far_face, t_min, t_max, t, face);
 }
 
 }  // namespace glint

@@ -5,7 +5,7 @@
 // same order, and its slab test that of intersect_box_block(), so a hit has the same distance and face bit
 // for bit as the instance holding the box would give.
 
-#include "geometry/box.h"
+#include "geometry/box_block.h"
 #include "math/simd.h"
 #include "math/transform.h"
 
@@ -67,20 +67,9 @@ GLINT_HOT_INLINE int intersect_oriented_box_block(const OrientedBoxBlock& k, con
         F f0(static_cast<float>(2 * axis)), f1(static_cast<float>(2 * axis + 1));
         F n0 = select(negative, t1, t0), n1 = select(negative, t0, t1);
         F g0 = select(negative, f1, f0), g1 = select(negative, f0, f1);
-        Mask m0 = n0 > enter, m1 = n1 < exit;
-        enter = select(m0, n0, enter);
-        near_face = select(m0, g0, near_face);
-        exit = select(m1, n1, exit);
-        far_face = select(m1, g1, far_face);
+        narrow_slabs(n0, n1, g0, g1, enter, exit, near_face, far_face);
     }
-    Mask real = enter <= exit;
-    F tmin(t_min), tmax(t_max);
-    Mask near_ok = (enter > tmin) & (enter < tmax), far_ok = (exit > tmin) & (exit < tmax);
-    int hits = (real & (near_ok | far_ok)).bits();
-    if (!hits) return -1;
-    int best = nearest_lane(hits, select(near_ok, enter, exit), t_max, t);
-    *face = static_cast<int>(select(near_ok, near_face, far_face)[best]);
-    return best;
+    return nearest_slab_hit(enter, exit, near_face, far_face, t_min, t_max, t, face);
 }
 
 }  // namespace glint
