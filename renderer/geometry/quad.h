@@ -18,11 +18,16 @@ struct QuadPrim {
     /// u and v each lie along a coordinate axis: the quad's points are then rounded monotonically and its
     /// edges exactly where they are given, so it needs no inset from its edges (quad_surface_point).
     bool axis_aligned = false;
+    /// 1 on each axis along which u or v has a component, 0 on the others (where the quad's points are
+    /// exactly q's coordinate): quad_surface_point's error bound is multiplied by it.
+    Vec3 spanned{1.0f};
 
     static QuadPrim make(const Quad& quad) {
         Vec3 n = cross(quad.u, quad.v);
         auto on_axis = [](Vec3 e) { return (e.x != 0.0f) + (e.y != 0.0f) + (e.z != 0.0f) == 1; };
-        return {quad.q, quad.u, quad.v, safe_normalize(n), n / dot(n, n), on_axis(quad.u) && on_axis(quad.v)};
+        Vec3 spanned;
+        for (int i = 0; i < 3; ++i) spanned[i] = quad.u[i] == 0.0f && quad.v[i] == 0.0f ? 0.0f : 1.0f;
+        return {quad.q, quad.u, quad.v, safe_normalize(n), n / dot(n, n), on_axis(quad.u) && on_axis(quad.v), spanned};
     }
 };
 
@@ -68,10 +73,8 @@ inline bool intersect_quad(const QuadPrim& quad, const Ray& ray, float t_min, fl
 inline Vec3 quad_surface_point(const QuadPrim& quad, Vec2 ab, Vec3* error) {
     float a = std::min(std::max(ab.x, 0.0f), 1.0f), b = std::min(std::max(ab.y, 0.0f), 1.0f);  // minss / maxss
     Vec3 p = quad.q + a * quad.u + b * quad.v;
-    Vec3 e = gamma_bound(7) * (abs(quad.q) + abs(a * quad.u) + abs(b * quad.v));
-    for (int i = 0; i < 3; ++i)
-        if (quad.u[i] == 0.0f && quad.v[i] == 0.0f) e[i] = 0.0f;
-    *error = e;
+    // The bound is finite and not negative, so the product with `spanned` is it or +0 exactly.
+    *error = gamma_bound(7) * (abs(quad.q) + abs(a * quad.u) + abs(b * quad.v)) * quad.spanned;
     return p;
 }
 

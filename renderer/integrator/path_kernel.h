@@ -61,11 +61,14 @@ Color trace_path_with(const CompiledScene& scene, Intersect&& intersect, Ray ray
             else
                 value = texture.color;  // every texture a material reads is a solid colour
         }
-        if constexpr (emission) {
-            // Every hit adds its material's emission, 0 for anything but a light, which ends the path.
-            radiance += throughput * eval_emission(material, value, sp.front_face);
-            if (material.type == MaterialType::diffuse_light) break;
-        }
+        if constexpr (emission)
+            if (material.type == MaterialType::diffuse_light) {
+                // A light adds its emission and ends the path. Any other material emits nothing: adding its zero
+                // would change nothing, the radiance being still the +0 it started as (only a path's end adds
+                // to it in this loop), unless an overflowed throughput made the zero a NaN.
+                radiance += throughput * eval_emission(material, value, sp.front_face);
+                break;
+            }
         Scatter scatter;
         sampler.start_dimension(sample_dimension::at(depth, sample_dimension::scatter));
         if (!sample_scatter(material, value, ray.direction, sp, sampler, &scatter)) break;
