@@ -195,6 +195,49 @@ TEST(WideBvh, ItemsOfOneKindFillMostBlocks) {
     EXPECT_LT(bvh.nodes.size(), leaves / 2);
 }
 
+TEST(WideBvh, KindsAskedOnePerLeafGetLeavesOfOneItemAndTheOthersStillShare) {
+    // A huge box around everything (fog) and small ones of the same kind (a medium in a glass ball), beside
+    // small items of another kind: the first kind's items each get a leaf, even a handful that would fit
+    // one block, and the small ones keep boxes of their own that spare the big one's neighbours.
+    Rng rng(12, 12);
+    const uint8_t media = wide_first_leaf_kind + 2, spheres = wide_first_leaf_kind;
+    for (int total : {3, 400}) {
+        std::vector<Aabb> boxes{Aabb{Vec3(-5000.0f), Vec3(5000.0f)}};
+        std::vector<uint8_t> kinds{media};
+        for (int i = 1; i < total; ++i) {
+            Vec3 c = random_vec(rng, -100, 100);
+            boxes.push_back(Aabb{c, c + random_vec(rng, 0.5f, 3)});
+            kinds.push_back(i % 3 == 1 ? media : spheres);
+        }
+        std::vector<int> seen(boxes.size(), 0);
+        size_t shared = 0;
+        WideBvh bvh = build_wide_bvh(boxes, kinds, [&](uint8_t kind, std::span<const uint32_t> items) {
+            if (kind == media) {
+                EXPECT_EQ(items.size(), 1u) << total << " items";
+            } else {
+                shared += items.size() > 1;
+            }
+            for (uint32_t item : items) {
+                EXPECT_EQ(kinds[item], kind);
+                ++seen[item];
+            }
+            return 0u;
+        }, simd_width, 1u << media);
+        for (int n : seen) EXPECT_EQ(n, 1);
+        EXPECT_EQ(bvh.root.kind, wide_node);
+        if (total == 400) {
+            EXPECT_GT(shared, 0u) << "the other kind's leaves still hold several items";
+        }
+    }
+    // Without the mask, the three items of one kind share the one leaf at the root.
+    std::vector<Aabb> few{Aabb{Vec3(-5000.0f), Vec3(5000.0f)}, Aabb{Vec3(0), Vec3(1)}, Aabb{Vec3(5), Vec3(6)}};
+    std::vector<uint8_t> few_kinds(3, media);
+    int leaves = 0;
+    WideBvh together = build_wide_bvh(few, few_kinds, [&](uint8_t, std::span<const uint32_t>) { return static_cast<uint32_t>(leaves++); });
+    EXPECT_EQ(leaves, 1);
+    EXPECT_EQ(together.root.kind, media);
+}
+
 TEST(WideBvh, AFewItemsMakeOneLeafAtTheRootAndNoneMakeAnEmptyTree) {
     std::vector<Aabb> boxes(3, Aabb{Vec3(0), Vec3(1)});
     std::vector<uint8_t> kinds(3, wide_first_leaf_kind);

@@ -22,8 +22,8 @@ constexpr int parallel_depth = 2;
 
 class Builder {
 public:
-    Builder(std::vector<BuildItem>& items, uint32_t max_leaf_items, bool parallel)
-        : m_items(items), m_max_leaf_items(max_leaf_items), m_parallel(parallel) {}
+    Builder(std::vector<BuildItem>& items, uint32_t max_leaf_items, bool parallel, uint32_t one_per_leaf_kinds)
+        : m_items(items), m_max_leaf_items(max_leaf_items), m_parallel(parallel), m_one_per_leaf_kinds(one_per_leaf_kinds) {}
 
     uint32_t build(uint32_t begin, uint32_t end, int depth) {
         uint32_t node_index = static_cast<uint32_t>(m_bvh.nodes.size());
@@ -41,11 +41,14 @@ public:
             auto* split = std::partition(m_items.data() + begin, m_items.data() + end,
                                          [kind](const BuildItem& it) { return it.kind == kind; });
             uint32_t mid = static_cast<uint32_t>(split - m_items.data());
-            if (mid == end) return make_leaf(node_index, begin, end);
-            build(begin, mid, depth + 1);
-            uint32_t second = build(mid, end, depth + 1);
-            m_bvh.nodes[node_index].offset = second;
-            return node_index;
+            if (mid != end) {
+                build(begin, mid, depth + 1);
+                uint32_t second = build(mid, end, depth + 1);
+                m_bvh.nodes[node_index].offset = second;
+                return node_index;
+            }
+            // One kind: a leaf, unless its items go one per leaf (then split below, as a bigger node is).
+            if (count == 1 || !one_per_leaf(kind)) return make_leaf(node_index, begin, end);
         }
 
         Vec3 extent = centroid_bounds.extent();
@@ -110,7 +113,7 @@ public:
         if (m_parallel && count >= parallel_items && depth < parallel_depth) {
             // The two halves touch disjoint ranges of the items: build them apart, then append them in the
             // order a serial build lays them out.
-            Builder left(m_items, m_max_leaf_items, true), right(m_items, m_max_leaf_items, true);
+            Builder left(m_items, m_max_leaf_items, true, m_one_per_leaf_kinds), right(m_items, m_max_leaf_items, true, m_one_per_leaf_kinds);
             std::thread worker([&] { left.build(begin, mid, depth + 1); });
             right.build(mid, end, depth + 1);
             worker.join();
@@ -140,6 +143,8 @@ private:
         return base_node;
     }
 
+    bool one_per_leaf(uint8_t kind) const { return kind < 32 && (m_one_per_leaf_kinds >> kind & 1u) != 0; }
+
     uint32_t make_leaf(uint32_t node_index, uint32_t begin, uint32_t end) {
         BvhNode& node = m_bvh.nodes[node_index];
         node.offset = static_cast<uint32_t>(m_bvh.items.size());
@@ -155,13 +160,14 @@ private:
     std::vector<BuildItem>& m_items;
     uint32_t m_max_leaf_items;
     bool m_parallel;
+    uint32_t m_one_per_leaf_kinds;
     Bvh m_bvh;
 };
 
 }  // namespace
 
 Bvh build_bvh(std::span<const Aabb> item_bounds, std::span<const uint8_t> item_kinds, uint32_t max_leaf_items,
-              bool parallel) {
+              bool parallel, uint32_t one_per_leaf_kinds) {
     std::vector<BuildItem> items;
     items.reserve(item_bounds.size());
     for (size_t i = 0; i < item_bounds.size(); ++i) {
@@ -170,7 +176,7 @@ Bvh build_bvh(std::span<const Aabb> item_bounds, std::span<const uint8_t> item_k
         items.push_back({item_bounds[i], item_bounds[i].centroid(), static_cast<uint32_t>(i), kind});
     }
     if (items.empty()) return {};
-    Builder builder(items, std::clamp(max_leaf_items, 1u, 8u), parallel);
+    Builder builder(items, std::clamp(max_leaf_items, 1u, 8u), parallel, one_per_leaf_kinds);
     builder.build(0, static_cast<uint32_t>(items.size()), 0);
     return builder.take();
 }

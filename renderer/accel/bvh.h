@@ -30,7 +30,9 @@ struct Bvh {
 /// Builds a BVH over items with the given bounds (binned surface-area heuristic), with leaves of at most
 /// `max_leaf_items` (1 to 8) items, all of one kind when `item_kinds` (one per item) is given. Empty boxes
 /// are skipped. With `parallel`, big subtrees are built on threads of their own; the tree is the same.
+/// Kinds whose bit is set in `one_per_leaf_kinds` (bit k for kind k < 32) get leaves of one item each: items
+/// costly enough that a box test sparing one pays (media, whose test hashes the ray).
 Bvh build_bvh(std::span<const Aabb> item_bounds, std::span<const uint8_t> item_kinds = {}, uint32_t max_leaf_items = 4,
-              bool parallel = true);
+              bool parallel = true, uint32_t one_per_leaf_kinds = 0);
 
 }  // namespace glint

@@ -64,8 +64,8 @@ private:
 }  // namespace
 
 WideBvh build_wide_bvh(std::span<const Aabb> item_bounds, std::span<const uint8_t> item_kinds,
-                       const MakeWideLeaf& make_leaf, uint32_t max_leaf_items) {
-    Bvh binary = build_bvh(item_bounds, item_kinds, std::min<uint32_t>(max_leaf_items, simd_width));
+                       const MakeWideLeaf& make_leaf, uint32_t max_leaf_items, uint32_t one_per_leaf_kinds) {
+    Bvh binary = build_bvh(item_bounds, item_kinds, std::min<uint32_t>(max_leaf_items, simd_width), true, one_per_leaf_kinds);
     if (binary.empty()) return {};
     Collapser collapser(binary, item_kinds, make_leaf);
     WideRef root = collapser.collapse(0);

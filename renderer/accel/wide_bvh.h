@@ -79,9 +79,9 @@ using MakeWideLeaf = std::function<uint32_t(uint8_t kind, std::span<const uint32
 /// Precondition: fewer than wide_index_limit items (compile_scene() refuses bigger groups), so that every
 /// node and leaf index fits its packed reference.
 /// `max_leaf_items` (1 to simd_width) bounds the items per leaf: 1 where an item costs much more than a box
-/// test.
+/// test; `one_per_leaf_kinds` asks that for some kinds only (build_bvh).
 WideBvh build_wide_bvh(std::span<const Aabb> item_bounds, std::span<const uint8_t> item_kinds,
-                       const MakeWideLeaf& make_leaf, uint32_t max_leaf_items = simd_width);
+                       const MakeWideLeaf& make_leaf, uint32_t max_leaf_items = simd_width, uint32_t one_per_leaf_kinds = 0);
 
 /// A ray prepared for slab tests against wide nodes: origin, reciprocal direction, and for each axis which
 /// plane row is the near one.

@@ -1080,9 +1080,13 @@ private:
                             : prim.type == PrimType::box  ? leaf_boxes
                                                           : leaf_items);
         }
+        // Media one per leaf: a medium's test hashes the ray and solves for its boundary, so a small one
+        // (the subsurface of final's glass ball) is better culled by its own box than tested beside fog
+        // that fills the scene.
+        static_assert(leaf_items < 32);
         blas.bvh = build_wide_bvh(bounds, kinds, [&](uint8_t kind, std::span<const uint32_t> items) {
             return make_leaf_block(blas, kind, items);
-        });
+        }, simd_width, 1u << leaf_items);
         return blas;
     }
 
