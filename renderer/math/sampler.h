@@ -43,7 +43,7 @@ public:
     /// One number in [0, 1); advances one dimension.
     float get1d() {
         if (m_kind == SamplerKind::random) return m_rng.next_float();
-        return m_sobol.get1d(m_dimension++);
+        return sobol_get1d();
     }
     /// Two numbers in [0, 1)^2 (one 2D dimension of the sequence); advances one dimension. The independent
     /// sampler draws the second coordinate first: that is the order in which GCC evaluated the books'
@@ -54,13 +54,17 @@ public:
             float x = m_rng.next_float();
             return Vec2(x, y);
         }
-        return m_sobol.get2d(m_dimension++);
+        return sobol_get2d();
     }
     /// 32 random bits that key a ray's stateless decisions (a medium's free flight): always from the
     /// independent generator, whichever the sampler.
     uint32_t next_key() { return m_rng.next_u32(); }
 
 private:
+    // The low-discrepancy draws out of line, so that the independent ones (a few instructions) inline.
+    [[gnu::noinline]] float sobol_get1d() { return m_sobol.get1d(m_dimension++); }
+    [[gnu::noinline]] Vec2 sobol_get2d() { return m_sobol.get2d(m_dimension++); }
+
     Rng m_rng;
     SobolPixel m_sobol;
     uint32_t m_dimension = 0;
