@@ -2,6 +2,9 @@
 
 #include "geometry/quad.h"
 #include "geometry/sphere.h"
+#include "math/sampling.h"
+
+#include <bit>
 
 using namespace glint;
 using glint::test::compile_ok;
@@ -85,6 +88,46 @@ TEST(Plane, HitFromBothSides) {
     Vec3 d = normalize(Vec3(1, -1e-4f, 0));
     ASSERT_TRUE(intersect_plane(p, make_ray(Vec3(0, 0.5f, 0), d), 1e-3f, infinity, &t));
     EXPECT_NEAR(t, 1e4f, 1.0f);
+}
+
+TEST(Plane, AxisTestGivesTheGeneralTestsAnswerAndDistanceBitForBit) {
+    // Every axis, both normal signs, planes near and far from the origin, rays from just off the plane (where
+    // the certainty test decides), from on it, parallel to it and along it, with zero and negative-zero
+    // components.
+    Rng rng(21, 21);
+    int hits = 0, refused = 0;
+    for (int axis = 0; axis < 3; ++axis)
+        for (float sign : {1.0f, -1.0f})
+            for (float at : {0.0f, -0.5f, 3.0f, 1e6f}) {
+                Plane p;
+                p.normal = Vec3(0.0f);
+                p.normal[axis] = sign;
+                p.point = Vec3(7.0f * rng.next_float(), -4.0f * rng.next_float(), 2.0f);
+                p.point[axis] = at;
+                ASSERT_EQ(plane_axis(p), axis);
+                for (int i = 0; i < 4000; ++i) {
+                    Vec3 o(100.0f * rng.next_float() - 50.0f, 100.0f * rng.next_float() - 50.0f, 100.0f * rng.next_float() - 50.0f);
+                    int style = i % 5;
+                    if (style == 1) o[axis] = at + (rng.next_float() - 0.5f) * 1e-3f * std::max(1.0f, std::fabs(at));
+                    if (style == 2) o[axis] = at;
+                    Vec3 d = sample_uniform_sphere(Vec2(rng.next_float(), rng.next_float()));
+                    if (style == 3) d[axis] = (i & 8) ? -0.0f : 0.0f;
+                    if (style == 4) d[(axis + 1) % 3] = -0.0f;
+                    Ray ray = make_ray(o, d);
+                    float t_general = -1.0f, t_axis = -2.0f;
+                    bool general = intersect_plane(p, ray, 0.0f, infinity, &t_general);
+                    bool by_axis = intersect_axis_plane(p, axis, ray, 0.0f, infinity, &t_axis);
+                    ASSERT_EQ(general, by_axis) << "axis " << axis << " ray " << i;
+                    if (general) {
+                        ASSERT_EQ(std::bit_cast<uint32_t>(t_general), std::bit_cast<uint32_t>(t_axis));
+                        ++hits;
+                    } else {
+                        ++refused;
+                    }
+                }
+            }
+    EXPECT_GT(hits, 10000);
+    EXPECT_GT(refused, 10000);
 }
 
 TEST(Scene, BoxFacesPointOutwardAndPlaneIsUnbounded) {

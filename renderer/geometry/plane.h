@@ -24,6 +24,22 @@ inline bool intersect_plane(const Plane& plane, const Ray& ray, float t_min, flo
     return true;
 }
 
+/// intersect_plane() for a plane whose normal lies along `axis` (plane_axis): the same distance bit for bit
+/// and the same answer for any ray without a NaN, from one coordinate. The dot products of the general test
+/// add exact zeros to the axis's product there, so each is that product (or a zero, which both tests refuse).
+inline bool intersect_axis_plane(const Plane& plane, int axis, const Ray& ray, float t_min, float t_max, float* t) {
+    float n = plane.normal[axis];
+    float denom = n * ray.direction[axis];
+    if (denom == 0.0f) return false;
+    float offset = plane.point[axis] - ray.origin[axis];
+    float num = n * offset;
+    if (!(std::fabs(num) > gamma_bound(4) * (std::fabs(n) * std::fabs(offset)))) return false;
+    float th = num / denom;
+    if (!(th > t_min && th < t_max)) return false;
+    *t = th;
+    return true;
+}
+
 /// The axis a plane's normal lies along (0, 1 or 2), or -1 when it is not axis-aligned.
 inline int plane_axis(const Plane& plane) {
     const Vec3& n = plane.normal;

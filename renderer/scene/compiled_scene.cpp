@@ -108,7 +108,9 @@ GLINT_HOT_INLINE bool intersect_planes(const std::vector<PlanePrim>& planes, con
     bool any = false;
     for (uint32_t i = 0; i < planes.size(); ++i) {
         float t;
-        if (intersect_plane(planes[i].plane, ray, t_min, t_max, &t)) {
+        const PlanePrim& plane = planes[i];
+        if (plane.axis >= 0 ? intersect_axis_plane(plane.plane, plane.axis, ray, t_min, t_max, &t)
+                            : intersect_plane(plane.plane, ray, t_min, t_max, &t)) {
             t_max = t;
             *hit = {t, plane_hit, i, Vec2(0.0f), 0, SurfaceKind::planar};
             any = true;
