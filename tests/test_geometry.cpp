@@ -1,6 +1,7 @@
 #include "test_util.h"
 
 #include "geometry/quad.h"
+#include "geometry/quad_block.h"
 #include "geometry/sphere.h"
 #include "math/sampling.h"
 
@@ -128,6 +129,70 @@ TEST(Plane, AxisTestGivesTheGeneralTestsAnswerAndDistanceBitForBit) {
             }
     EXPECT_GT(hits, 10000);
     EXPECT_GT(refused, 10000);
+}
+
+TEST(QuadBlock, AxisAlignedBlocksGiveTheGeneralTestsHitsBitForBit) {
+    // Blocks of axis-aligned quads in every orientation (u and v on either of the other axes, either sign,
+    // mixed within a block, as the walls of a room), against the general block test on a copy marked not
+    // axis-aligned and against intersect_quad() lane by lane: the same lane, the same distance bit for bit,
+    // the same (a, b) up to the sign of a zero.
+    Rng rng(31, 31);
+    auto edge = [&](int axis) {
+        Vec3 e(0.0f);
+        e[axis] = (rng.next_float() < 0.5f ? -1.0f : 1.0f) * (0.5f + 20.0f * rng.next_float());
+        return e;
+    };
+    int hits = 0, misses = 0;
+    for (int trial = 0; trial < 300; ++trial) {
+        QuadBlock block = QuadBlock::make_empty();
+        std::vector<QuadPrim> quads;
+        int lanes = 1 + static_cast<int>(rng.next_u32() % simd_width);
+        for (int lane = 0; lane < lanes; ++lane) {
+            int normal_axis = static_cast<int>(rng.next_u32() % 3);
+            int ua = (normal_axis + 1 + static_cast<int>(rng.next_u32() % 2)) % 3, va = 3 - normal_axis - ua;
+            Vec3 q(40.0f * rng.next_float() - 20.0f, 40.0f * rng.next_float() - 20.0f, 40.0f * rng.next_float() - 20.0f);
+            QuadPrim prim = QuadPrim::make(Quad{q, edge(ua), edge(va)});
+            ASSERT_TRUE(prim.axis_aligned);
+            quads.push_back(prim);
+            block.set(lane, prim, static_cast<uint32_t>(lane));
+        }
+        ASSERT_TRUE(block.axis_aligned);
+        QuadBlock general = block;
+        general.axis_aligned = false;
+        for (int i = 0; i < 300; ++i) {
+            Vec3 o(60.0f * rng.next_float() - 30.0f, 60.0f * rng.next_float() - 30.0f, 60.0f * rng.next_float() - 30.0f);
+            if (i % 4 == 1) o = quads[0].q + rng.next_float() * quads[0].u + rng.next_float() * quads[0].v;  // leaving a quad
+            Vec3 d = sample_uniform_sphere(Vec2(rng.next_float(), rng.next_float()));
+            if (i % 7 == 3) d[static_cast<int>(rng.next_u32() % 3)] = 0.0f;
+            Ray ray = make_ray(o, d);
+            float t_axis = -1.0f, t_general = -2.0f;
+            Vec2 uv_axis(-1.0f), uv_general(-2.0f);
+            int lane_axis = intersect_quad_block(block, ray, 0.0f, infinity, &t_axis, &uv_axis);
+            int lane_general = intersect_quad_block(general, ray, 0.0f, infinity, &t_general, &uv_general);
+            ASSERT_EQ(lane_axis, lane_general) << "trial " << trial << " ray " << i;
+            // The scalar test of each quad in lane order, the nearest winning, lower lane on a tie.
+            int lane_scalar = -1;
+            float t_scalar = infinity;
+            Vec2 uv_scalar(0.0f);
+            for (int lane = 0; lane < lanes; ++lane) {
+                float t;
+                Vec2 uv;
+                if (intersect_quad(quads[lane], ray, 0.0f, t_scalar, &t, &uv)) lane_scalar = lane, t_scalar = t, uv_scalar = uv;
+            }
+            ASSERT_EQ(lane_axis, lane_scalar);
+            if (lane_axis < 0) {
+                ++misses;
+                continue;
+            }
+            ++hits;
+            ASSERT_EQ(std::bit_cast<uint32_t>(t_axis), std::bit_cast<uint32_t>(t_general));
+            ASSERT_EQ(std::bit_cast<uint32_t>(t_axis), std::bit_cast<uint32_t>(t_scalar));
+            EXPECT_TRUE(uv_axis.x == uv_general.x && uv_axis.y == uv_general.y) << uv_axis.x << " " << uv_general.x;
+            EXPECT_TRUE(uv_axis.x == uv_scalar.x && uv_axis.y == uv_scalar.y);
+        }
+    }
+    EXPECT_GT(hits, 2000);
+    EXPECT_GT(misses, 2000);
 }
 
 TEST(Scene, BoxFacesPointOutwardAndPlaneIsUnbounded) {

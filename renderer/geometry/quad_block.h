@@ -4,6 +4,9 @@
 #include "geometry/quad.h"
 #include "geometry/sphere_block.h"
 
+#include <bit>
+#include <cmath>
+
 namespace glint {
 
 /// Up to simd_width quads with their plane constants, structure of arrays. An unused lane has a NaN
@@ -13,6 +16,15 @@ struct alignas(32) QuadBlock {
     float vx[simd_width], vy[simd_width], vz[simd_width], nx[simd_width], ny[simd_width], nz[simd_width];
     float wx[simd_width], wy[simd_width], wz[simd_width];
     uint32_t prim[simd_width];  ///< the owner's primitive index of each lane
+    /// When every quad of the block is axis-aligned (QuadPrim::axis_aligned): each lane's terms along the one
+    /// axis its normal and w lie on (intersect_axis_quad_block). Masks are all-ones words where set.
+    struct Axis {
+        float normal_x[simd_width], normal_y[simd_width];  ///< masks: the normal lies along x / along y (else z)
+        float n[simd_width], abs_n[simd_width], w[simd_width], q[simd_width];  ///< normal, |normal|, w, q on that axis
+        float a_x[simd_width], a_y[simd_width], a_coef[simd_width];  ///< a's offset component (masks, else z) and factor
+        float b_x[simd_width], b_y[simd_width], b_coef[simd_width];  ///< the same for b
+    } axis;
+    bool axis_aligned = true;
 
     void set(int lane, const QuadPrim& p, uint32_t prim_index) {
         qx[lane] = p.q.x, qy[lane] = p.q.y, qz[lane] = p.q.z;
@@ -21,19 +33,74 @@ struct alignas(32) QuadBlock {
         nx[lane] = p.normal.x, ny[lane] = p.normal.y, nz[lane] = p.normal.z;
         wx[lane] = p.w.x, wy[lane] = p.w.y, wz[lane] = p.w.z;
         prim[lane] = prim_index;
+        axis_aligned = axis_aligned && p.axis_aligned;
+        if (!p.axis_aligned) return;
+        // u and v each lie along one axis, so cross(u, v), the normal and w along the third, a, with exact
+        // zeros elsewhere. Then a = dot(w, cross(offset, v)) is w[a] times cross(offset, v)[a], which is
+        // offset[a + 1] v[a + 2] - v[a + 1] offset[a + 2] with one product an exact zero: the other, or its
+        // negation. The same for b = dot(w, cross(u, offset)), whose term is u[a + 1] offset[a + 2] -
+        // offset[a + 1] u[a + 2].
+        int a = std::abs(p.normal.x) > 0.0f ? 0 : std::abs(p.normal.y) > 0.0f ? 1 : 2;
+        int a1 = (a + 1) % 3, a2 = (a + 2) % 3;
+        const float all = std::bit_cast<float>(~0u);
+        auto select_mask = [&](float* x, float* y, int component) { x[lane] = component == 0 ? all : 0.0f, y[lane] = component == 1 ? all : 0.0f; };
+        select_mask(axis.normal_x, axis.normal_y, a);
+        axis.n[lane] = p.normal[a], axis.abs_n[lane] = std::fabs(p.normal[a]), axis.w[lane] = p.w[a], axis.q[lane] = p.q[a];
+        bool v_on_a2 = p.v[a2] != 0.0f, u_on_a1 = p.u[a1] != 0.0f;
+        select_mask(axis.a_x, axis.a_y, v_on_a2 ? a1 : a2);
+        axis.a_coef[lane] = v_on_a2 ? p.v[a2] : -p.v[a1];
+        select_mask(axis.b_x, axis.b_y, u_on_a1 ? a2 : a1);
+        axis.b_coef[lane] = u_on_a1 ? p.u[a1] : -p.u[a2];
     }
     static QuadBlock make_empty() {
         QuadBlock b{};
-        for (int i = 0; i < simd_width; ++i)
+        for (int i = 0; i < simd_width; ++i) {
             b.nx[i] = b.ny[i] = b.nz[i] = std::numeric_limits<float>::quiet_NaN(), b.prim[i] = ~0u;
+            b.axis.n[i] = b.axis.abs_n[i] = std::numeric_limits<float>::quiet_NaN();  // fails the distance test
+        }
         return b;
     }
 };
+
+/// intersect_quad_block() for a block of axis-aligned quads (QuadBlock::axis_aligned), from each lane's terms
+/// on its normal's axis: the dot products of the general test add exact zeros to them, so the distance and
+/// the answer are the same bit for bit for a ray without a NaN, and (a, b) the same up to the sign of a zero.
+GLINT_HOT_INLINE int intersect_axis_quad_block(const QuadBlock& k, const Ray& ray, float t_min, float t_max, float* t, Vec2* uv) {
+    using F = WideF;
+    using V = V3<F>;
+    using Mask = typename F::Mask;
+    const QuadBlock::Axis& x = k.axis;
+    auto mask = [](const float* m) { return Mask(F::load(m).v); };
+    auto pick = [&](const float* on_x, const float* on_y, F a, F b, F c) { return select(mask(on_x), a, select(mask(on_y), b, c)); };
+    V d = V::broadcast(ray.direction.x, ray.direction.y, ray.direction.z);
+    V o = V::broadcast(ray.origin.x, ray.origin.y, ray.origin.z);
+    F n = F::load(x.n);
+    F denom = n * pick(x.normal_x, x.normal_y, d.x, d.y, d.z);
+    Mask parallel = denom * denom < F(1e-24f * dot(ray.direction, ray.direction));
+    F to_q = F::load(x.q) - pick(x.normal_x, x.normal_y, o.x, o.y, o.z);
+    F num = n * to_q;
+    Mask certain = abs(num) > F(gamma_bound(4)) * (F::load(x.abs_n) * abs(to_q));
+    F th = num / denom;
+    Mask ok = ~parallel & certain & (th > F(t_min)) & (th < F(t_max));
+    if (!ok.any()) return -1;
+    V offset = (o + th * d) - V::load(k.qx, k.qy, k.qz);
+    F w = F::load(x.w);
+    F a = w * (pick(x.a_x, x.a_y, offset.x, offset.y, offset.z) * F::load(x.a_coef));
+    F b = w * (F::load(x.b_coef) * pick(x.b_x, x.b_y, offset.x, offset.y, offset.z));
+    F lo(-quad_edge_margin), hi(1.0f + quad_edge_margin);
+    Mask outside = (a < lo) | (a > hi) | (b < lo) | (b > hi);
+    int hits = (ok & ~outside).bits();
+    if (!hits) return -1;
+    int best = nearest_lane(hits, th, t_max, t);
+    *uv = Vec2(a[best], b[best]);
+    return best;
+}
 
 /// The lane of the nearest quad of the block that the ray meets in (t_min, t_max), or -1, with its
 /// distance in `t` and (a, b) coordinates in `uv`. Computes exactly what intersect_quad() does for each quad;
 /// a tie goes to the lower lane.
 GLINT_HOT_INLINE int intersect_quad_block(const QuadBlock& k, const Ray& ray, float t_min, float t_max, float* t, Vec2* uv) {
+    if (k.axis_aligned) return intersect_axis_quad_block(k, ray, t_min, t_max, t, uv);
     using F = WideF;
     using V = V3<F>;
     using Mask = typename F::Mask;
