@@ -35,22 +35,25 @@ struct alignas(32) QuadBlock {
         prim[lane] = prim_index;
         axis_aligned = axis_aligned && p.axis_aligned;
         if (!p.axis_aligned) return;
-        // u and v each lie along one axis, so cross(u, v), the normal and w along the third, a, with exact
-        // zeros elsewhere. Then a = dot(w, cross(offset, v)) is w[a] times cross(offset, v)[a], which is
-        // offset[a + 1] v[a + 2] - v[a + 1] offset[a + 2] with one product an exact zero: the other, or its
-        // negation. The same for b = dot(w, cross(u, offset)), whose term is u[a + 1] offset[a + 2] -
-        // offset[a + 1] u[a + 2].
-        int a = std::abs(p.normal.x) > 0.0f ? 0 : std::abs(p.normal.y) > 0.0f ? 1 : 2;
-        int a1 = (a + 1) % 3, a2 = (a + 2) % 3;
+        // u and v each lie along one axis, so cross(u, v), the normal and w lie along the third, k, with exact
+        // zeros elsewhere. Then a = dot(w, cross(offset, v)) is w[k] times cross(offset, v)[k], which is
+        // offset[k + 1] v[k + 2] - v[k + 1] offset[k + 2] with one product an exact zero: the other, or its
+        // negation. The same for b = dot(w, cross(u, offset)), whose term is u[k + 1] offset[k + 2] -
+        // offset[k + 1] u[k + 2].
+        int k = p.normal.x != 0.0f ? 0 : p.normal.y != 0.0f ? 1 : 2;
+        int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
         const float all = std::bit_cast<float>(~0u);
-        auto select_mask = [&](float* x, float* y, int component) { x[lane] = component == 0 ? all : 0.0f, y[lane] = component == 1 ? all : 0.0f; };
-        select_mask(axis.normal_x, axis.normal_y, a);
-        axis.n[lane] = p.normal[a], axis.abs_n[lane] = std::fabs(p.normal[a]), axis.w[lane] = p.w[a], axis.q[lane] = p.q[a];
-        bool v_on_a2 = p.v[a2] != 0.0f, u_on_a1 = p.u[a1] != 0.0f;
-        select_mask(axis.a_x, axis.a_y, v_on_a2 ? a1 : a2);
-        axis.a_coef[lane] = v_on_a2 ? p.v[a2] : -p.v[a1];
-        select_mask(axis.b_x, axis.b_y, u_on_a1 ? a2 : a1);
-        axis.b_coef[lane] = u_on_a1 ? p.u[a1] : -p.u[a2];
+        auto select_mask = [&](float* on_x, float* on_y, int component) {
+            on_x[lane] = component == 0 ? all : 0.0f;
+            on_y[lane] = component == 1 ? all : 0.0f;
+        };
+        select_mask(axis.normal_x, axis.normal_y, k);
+        axis.n[lane] = p.normal[k], axis.abs_n[lane] = std::fabs(p.normal[k]), axis.w[lane] = p.w[k], axis.q[lane] = p.q[k];
+        bool v_on_k2 = p.v[k2] != 0.0f, u_on_k1 = p.u[k1] != 0.0f;
+        select_mask(axis.a_x, axis.a_y, v_on_k2 ? k1 : k2);
+        axis.a_coef[lane] = v_on_k2 ? p.v[k2] : -p.v[k1];
+        select_mask(axis.b_x, axis.b_y, u_on_k1 ? k2 : k1);
+        axis.b_coef[lane] = u_on_k1 ? p.u[k1] : -p.u[k2];
     }
     static QuadBlock make_empty() {
         QuadBlock b{};

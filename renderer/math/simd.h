@@ -11,9 +11,8 @@
 
 /// For the small functions of the traversal's inner loop: with a kernel compiled per feature set, GCC's
 /// inlining budget runs out before them, and a call per node or leaf costs a tenth of the traversal.
-// Forced inlining of the hot paths; sanitizer builds (instrumented, never timed) leave the choice to the
-// compiler: under ASan and UBSan the forced inlining of the 64 kernels' BLAS walks made compiled_scene.cpp
-// take 16 minutes and 8.4 GB to compile.
+/// Sanitizer builds (instrumented, never timed) leave the choice to the compiler: under ASan and UBSan the
+/// forced inlining of the 64 kernels' BLAS walks made compiled_scene.cpp take 16 minutes and 8.4 GB to compile.
 #ifdef GLINT_SANITIZED
 #define GLINT_HOT_INLINE inline
 #else
