@@ -13,6 +13,7 @@ set(GLINT_SANITIZE OFF CACHE STRING
   "Sanitizers for Glint's own code: OFF, ON or address (AddressSanitizer and UndefinedBehaviorSanitizer), thread (ThreadSanitizer)")
 set_property(CACHE GLINT_SANITIZE PROPERTY STRINGS OFF ON address thread)
 option(GLINT_PORTABLE "Build for any x86-64 machine instead of the one building (-march=native)" OFF)
+option(GLINT_AVX512 "With -march=native, let the compiler use the machine's AVX-512 (VL: 32 vector registers and mask registers for the 256-bit kernels); OFF for valgrind, which cannot run it" ON)
 option(GLINT_EMBREE "Build the Embree backend (--accel embree) when libembree-dev is found" ON)
 option(GLINT_FUZZ "Build the libFuzzer target tests/fuzz (clang; everything with ASan, UBSan and coverage)" OFF)
 if(GLINT_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
@@ -47,10 +48,12 @@ elseif(GLINT_SANITIZE)
 endif()
 add_library(glint::sanitize ALIAS glint_sanitize)
 
-# The instruction set: by default the building machine's own (AVX2 and FMA where it has them), so the
-# renderer uses all of it; GLINT_PORTABLE=ON gives binaries that run on any x86-64. AVX-512 stays off:
-# valgrind 3.19 (Debian 12), whose callgrind instruction counts are our repeatable measure of speed, cannot
-# decode its EVEX instructions, and the BVH's 4- and 8-wide tests need no more than AVX2.
+# The instruction set: by default the building machine's own (AVX2 and FMA where it has them, AVX-512 too),
+# so the renderer uses all of it; GLINT_PORTABLE=ON gives binaries that run on any x86-64. The kernels stay
+# 256 bits wide (the BVH's 8-wide node test needs no more); AVX-512VL encodes them with 32 vector registers
+# instead of 16 and compares into mask registers, which spills less (measured: the Cornell box about 5% faster,
+# the same bits). Valgrind 3.19 (Debian 12), whose callgrind instruction counts are our repeatable measure of
+# work, cannot decode AVX-512's EVEX instructions: profile a build configured with -DGLINT_AVX512=OFF.
 add_library(glint_arch INTERFACE)
 # Every float expression rounds as written: no fused multiply-adds that the compiler picks per build. The
 # SIMD kernels then compute bit for bit what their scalar references do, and native and portable builds
@@ -60,7 +63,10 @@ if(NOT GLINT_PORTABLE)
   include(CheckCXXCompilerFlag)
   check_cxx_compiler_flag(-march=native GLINT_HAVE_MARCH_NATIVE)
   if(GLINT_HAVE_MARCH_NATIVE)
-    target_compile_options(glint_arch INTERFACE -march=native -mno-avx512f)
+    target_compile_options(glint_arch INTERFACE -march=native -mprefer-vector-width=256)
+    if(NOT GLINT_AVX512)
+      target_compile_options(glint_arch INTERFACE -mno-avx512f)
+    endif()
   endif()
 endif()
 add_library(glint::arch ALIAS glint_arch)
