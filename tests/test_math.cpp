@@ -108,3 +108,36 @@ TEST(Math, UniformSphereAndDiskStayInDomain) {
     mean /= 20000.0f;
     EXPECT_LT(length(mean), 0.03f);  // no preferred direction
 }
+
+// The warps' cosine and sine against double precision: every float u of [0, 1] near the quarter and eighth
+// turns (where the reduction changes quadrant or the polynomial meets its range's end) and a million spread
+// over the turn, within 1.5e-7 (about one ulp near 1) in each component. A wrong quadrant's sign, a swapped
+// pair or a coefficient off in its fourth digit fails.
+TEST(Math, CosSinOfATurnFractionIsWithinAnUlpOfDouble) {
+    double worst = 0.0;
+    auto check = [&](float u) {
+        Vec2 cs = cos_sin_turn(u);
+        double a = 2.0 * 3.14159265358979323846 * static_cast<double>(u);
+        double e = std::max(std::fabs(cs.x - std::cos(a)), std::fabs(cs.y - std::sin(a)));
+        worst = std::max(worst, e);
+        if (e > 1.5e-7) ADD_FAILURE() << "u = " << u << ": (" << cs.x << ", " << cs.y << ") off by " << e;
+    };
+    for (int i = 0; i <= 8; ++i) {
+        float u = static_cast<float>(i) / 8.0f;
+        check(u);
+        float below = u, above = u;
+        for (int n = 0; n < 200; ++n) {
+            below = std::nextafter(below, 0.0f), above = std::nextafter(above, 1.0f);
+            check(below), check(above);
+        }
+    }
+    for (int i = 0; i < 1000000; ++i) check((static_cast<float>(i) + 0.5f) / 1e6f);
+    EXPECT_LT(worst, 1.5e-7);
+    // The small-angle pair over its whole range, ends included.
+    for (int i = -100000; i <= 100000; ++i) {
+        float x = static_cast<float>(i) / 100000.0f * (3.14159265358979323846f / 4.0f);
+        Vec2 cs = cos_sin_small(x);
+        ASSERT_NEAR(cs.x, std::cos(static_cast<double>(x)), 1.2e-7) << x;
+        ASSERT_NEAR(cs.y, std::sin(static_cast<double>(x)), 1.2e-7) << x;
+    }
+}

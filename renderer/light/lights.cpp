@@ -185,8 +185,9 @@ bool LightSet::sample(Vec3 ref, float time, float u_choice, Vec2 u, LightSample*
             float omc_max = one_minus_cos_from_sin2(r2 / dc2);
             float omc = u.x * omc_max;  // 1 - cos(theta)
             float cos_theta = 1.0f - omc, sin2_theta = std::max(0.0f, omc * (2.0f - omc));
-            float sin_theta = std::sqrt(sin2_theta), phi = 2.0f * pi * u.y;
-            s.wi = normalize(frame.from_local(Vec3(sin_theta * std::cos(phi), sin_theta * std::sin(phi), cos_theta)));
+            float sin_theta = std::sqrt(sin2_theta);
+            Vec2 cs = cos_sin_turn(u.y);
+            s.wi = normalize(frame.from_local(Vec3(sin_theta * cs.x, sin_theta * cs.y, cos_theta)));
             // The nearer crossing of the sphere along wi.
             float along = dc * cos_theta, off2 = std::max(0.0f, r2 - dc2 * sin2_theta);
             float t = along - std::sqrt(off2);
