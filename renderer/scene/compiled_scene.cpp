@@ -434,15 +434,19 @@ bool CompiledScene::intersect_brute_force(const Ray& ray, float t_min, float t_m
 template <uint32_t K>
 ShadingPoint CompiledScene::shading_point_kernel(const Ray& ray, const Hit& hit, uint32_t* material) const {
     constexpr bool transforms = (K & kernel_feature::transforms) != 0;
+    // Only patterned textures read uv (a solid colour is the same everywhere): without them it stays 0.
+    constexpr bool uv = (K & kernel_feature::textures) != 0;
     ShadingPoint sp;
     Vec3 n_world;
     if (hit.instance == plane_hit) {
         const PlanePrim& plane = planes[hit.prim];
         *material = plane.material;
         sp.p = plane_surface_point(plane.plane, plane.axis, ray, hit.t, &sp.p_error);
-        Vec3 offset = sp.p - plane.plane.point;
-        Vec2 coords(dot(offset, plane.tangent), dot(offset, plane.bitangent));
-        sp.uv = coords - glm::floor(coords);
+        if constexpr (uv) {
+            Vec3 offset = sp.p - plane.plane.point;
+            Vec2 coords(dot(offset, plane.tangent), dot(offset, plane.bitangent));
+            sp.uv = coords - glm::floor(coords);
+        }
         n_world = plane.plane.normal;
     } else {
         const InstancePrim& inst = instances[hit.instance];
@@ -454,8 +458,8 @@ ShadingPoint CompiledScene::shading_point_kernel(const Ray& ray, const Hit& hit,
             case PrimType::sphere: {
                 const Sphere& s = blas.spheres[prim.index];
                 p_object = sphere_surface_point(s, transforms ? to_object(inst, ray) : ray, hit.t, &e_object, &n_object);
-                // Only image textures read uv; the inverse trigonometry is skipped for everything else.
-                if constexpr ((K & kernel_feature::textures) != 0)
+                // Only image textures read a sphere's uv; the inverse trigonometry is skipped for the others.
+                if constexpr (uv)
                     if (textures[materials[prim.material].texture].type == TextureType::image) sp.uv = sphere_uv(n_object);
                 break;
             }
@@ -469,14 +473,14 @@ ShadingPoint CompiledScene::shading_point_kernel(const Ray& ray, const Hit& hit,
                     p_object = quad_surface_point(q, inset_from_edges(q, hit.uv, e_object), &e_object);
                 }
                 n_object = q.normal;
-                sp.uv = Vec2(std::min(std::max(hit.uv.x, 0.0f), 1.0f), std::min(std::max(hit.uv.y, 0.0f), 1.0f));
+                if constexpr (uv) sp.uv = Vec2(std::min(std::max(hit.uv.x, 0.0f), 1.0f), std::min(std::max(hit.uv.y, 0.0f), 1.0f));
                 break;
             }
             case PrimType::box: {
                 const Aabb& box = blas.boxes[prim.index];
                 p_object = box_surface_point(box, transforms ? to_object(inst, ray) : ray, hit.t, hit.face);
                 n_object = box_face_normal(hit.face);
-                sp.uv = box_face_uv(box, p_object, hit.face);
+                if constexpr (uv) sp.uv = box_face_uv(box, p_object, hit.face);
                 break;
             }
             case PrimType::medium_sphere:
