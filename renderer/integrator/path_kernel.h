@@ -12,6 +12,15 @@
 
 namespace glint {
 
+/// The key of the ray about to be traced (Ray::key): drawn where media read it, else only stepped over.
+template <uint32_t K>
+inline void next_ray_key(PathSampler& sampler, Ray& ray) {
+    if constexpr ((K & kernel_feature::media) != 0)
+        ray.key = sampler.next_key();
+    else
+        sampler.skip_key();
+}
+
 /// Counts rays that hit the primitive they just left where that can only be a self-intersection: on its
 /// outer side for closed surfaces, at all for planar ones (PathStats::self_hits).
 struct SelfHitTracker {
@@ -43,7 +52,7 @@ Color trace_path_with(const CompiledScene& scene, Intersect&& intersect, Ray ray
     SelfHitTracker self_hits;
     int depth = 0;
     for (; depth < max_depth; ++depth) {
-        ray.key = sampler.next_key();
+        next_ray_key<K>(sampler, ray);
         Hit hit;
         if (!intersect(ray, &hit)) {
             radiance += throughput * scene.eval_background(ray.direction);
@@ -128,7 +137,7 @@ Color trace_path_nee_with(const CompiledScene& scene, Intersect&& intersect, Ray
     float last_pdf = 0.0f;
     Vec3 last_p(0.0f);
     for (int depth = 0; depth < max_depth; ++depth) {
-        ray.key = sampler.next_key();
+        next_ray_key<K>(sampler, ray);
         ++rays;
         Hit hit;
         if (!intersect(ray, &hit)) {
@@ -180,7 +189,7 @@ Color trace_path_nee_with(const CompiledScene& scene, Intersect&& intersect, Ray
                     float distance = length(to_light);
                     shadow.direction = to_light / distance;
                     shadow.time = ray.time;
-                    shadow.key = sampler.next_key();
+                    next_ray_key<K>(sampler, shadow);
                     ++rays;
                     // Short of the light by a relative 1e-4, so that the light itself never blocks.
                     float transmittance = scene.transmittance_kernel<K>(shadow, distance * (1.0f - 1e-4f));

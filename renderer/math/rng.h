@@ -34,13 +34,15 @@ public:
     }
     uint32_t next_u32() {
         uint64_t old = m_state;
-        m_state = old * 6364136223846793005ull + m_inc;
+        advance();
         auto xorshifted = static_cast<uint32_t>(((old >> 18u) ^ old) >> 27u);
         auto rot = static_cast<uint32_t>(old >> 59u);
         return (xorshifted >> rot) | (xorshifted << ((32u - rot) & 31u));
     }
     /// Uniform in [0, 1).
     float next_float() { return unit_float(next_u32()); }
+    /// Moves on by one number without computing it: what next_u32() does to the state.
+    void advance() { m_state = m_state * 6364136223846793005ull + m_inc; }
 
 private:
     uint64_t m_state = 0x853c49e6748fea9bull;

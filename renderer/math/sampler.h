@@ -59,6 +59,9 @@ public:
     /// 32 random bits that key a ray's stateless decisions (a medium's free flight): always from the
     /// independent generator, whichever the sampler.
     uint32_t next_key() { return m_rng.next_u32(); }
+    /// Moves past the next key without computing it, for kernels whose rays read none (no media): the
+    /// numbers drawn after it are the same either way.
+    void skip_key() { m_rng.advance(); }
 
 private:
     // The low-discrepancy draws out of line, so that the independent ones (a few instructions) inline.
