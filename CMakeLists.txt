@@ -57,8 +57,10 @@ add_library(glint::sanitize ALIAS glint_sanitize)
 add_library(glint_arch INTERFACE)
 # Every float expression rounds as written: no fused multiply-adds that the compiler picks per build. The
 # SIMD kernels then compute bit for bit what their scalar references do, and native and portable builds
-# render the same image (measured: about 3% more instructions than with contraction).
-target_compile_options(glint_arch INTERFACE -ffp-contract=off)
+# render the same image (measured: about 3% more instructions than with contraction). And no errno from the
+# maths functions, which nothing reads: std::sqrt is then one instruction, without a test of its argument
+# and a call kept for the errno of a negative one (the same values, 0.5-0.7% fewer instructions).
+target_compile_options(glint_arch INTERFACE -ffp-contract=off -fno-math-errno)
 if(NOT GLINT_PORTABLE)
   include(CheckCXXCompilerFlag)
   check_cxx_compiler_flag(-march=native GLINT_HAVE_MARCH_NATIVE)
