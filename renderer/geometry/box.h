@@ -67,7 +67,7 @@ inline bool intersect_box(const Aabb& box, const Ray& ray, float t_min, float t_
 /// Outward unit normal of a box face.
 inline Vec3 box_face_normal(int face) {
     Vec3 n(0.0f);
-    n[face >> 1] = (face & 1) ? 1.0f : -1.0f;
+    set_component(n, face >> 1, (face & 1) ? 1.0f : -1.0f);
     return n;
 }
 
@@ -76,7 +76,7 @@ inline Vec3 box_face_normal(int face) {
 inline Vec3 box_surface_point(const Aabb& box, const Ray& ray, float t, int face) {
     Vec3 p = glm::clamp(ray.at(t), box.lower, box.upper);
     int axis = face >> 1;
-    p[axis] = (face & 1) ? box.upper[axis] : box.lower[axis];
+    set_component(p, axis, component((face & 1) ? box.upper : box.lower, axis));
     return p;
 }
 

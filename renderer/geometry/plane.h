@@ -28,10 +28,10 @@ inline bool intersect_plane(const Plane& plane, const Ray& ray, float t_min, flo
 /// and the same answer for any ray without a NaN, from one coordinate. The dot products of the general test
 /// add exact zeros to the axis's product there, so each is that product (or a zero, which both tests refuse).
 inline bool intersect_axis_plane(const Plane& plane, int axis, const Ray& ray, float t_min, float t_max, float* t) {
-    float n = plane.normal[axis];
-    float denom = n * ray.direction[axis];
+    float n = component(plane.normal, axis);
+    float denom = n * component(ray.direction, axis);
     if (denom == 0.0f) return false;
-    float offset = plane.point[axis] - ray.origin[axis];
+    float offset = component(plane.point, axis) - component(ray.origin, axis);
     float num = n * offset;
     if (!(std::fabs(num) > gamma_bound(4) * (std::fabs(n) * std::fabs(offset)))) return false;
     float th = num / denom;
@@ -55,7 +55,7 @@ inline int plane_axis(const Plane& plane) {
 inline Vec3 plane_surface_point(const Plane& plane, int axis, const Ray& ray, float t, Vec3* error) {
     Vec3 p = ray.at(t);
     if (axis >= 0) {
-        p[axis] = plane.point[axis];
+        set_component(p, axis, component(plane.point, axis));
         *error = Vec3(0.0f);  // exactly on the plane; only the offset along the normal matters for spawning
         return p;
     }

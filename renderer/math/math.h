@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 
 namespace glint {
@@ -34,6 +35,17 @@ using glm::dot;
 using glm::length;
 using glm::normalize;
 
+/// Component i (0, 1 or 2) of v as one indexed load or store: glm's operator[] switches on the index, which
+/// costs a branch or three where the index is only known at run time (a plane's axis, a box's face).
+static_assert(sizeof(Vec3) == 3 * sizeof(float));
+inline float component(const Vec3& v, int i) {
+    float c;
+    std::memcpy(&c, reinterpret_cast<const char*>(&v) + sizeof(float) * static_cast<size_t>(i), sizeof c);
+    return c;
+}
+inline void set_component(Vec3& v, int i, float c) {
+    std::memcpy(reinterpret_cast<char*>(&v) + sizeof(float) * static_cast<size_t>(i), &c, sizeof c);
+}
 inline float length_squared(Vec3 v) { return dot(v, v); }
 inline float max_component(Vec3 v) { return std::fmax(v.x, std::fmax(v.y, v.z)); }
 inline float min_component(Vec3 v) { return std::fmin(v.x, std::fmin(v.y, v.z)); }
