@@ -114,12 +114,10 @@ TEST(Math, UniformSphereAndDiskStayInDomain) {
 // over the turn, within 1.5e-7 (about one ulp near 1) in each component. A wrong quadrant's sign, a swapped
 // pair or a coefficient off in its fourth digit fails.
 TEST(Math, CosSinOfATurnFractionIsWithinAnUlpOfDouble) {
-    double worst = 0.0;
-    auto check = [&](float u) {
+    auto check = [](float u) {
         Vec2 cs = cos_sin_turn(u);
         double a = 2.0 * 3.14159265358979323846 * static_cast<double>(u);
         double e = std::max(std::fabs(cs.x - std::cos(a)), std::fabs(cs.y - std::sin(a)));
-        worst = std::max(worst, e);
         if (e > 1.5e-7) ADD_FAILURE() << "u = " << u << ": (" << cs.x << ", " << cs.y << ") off by " << e;
     };
     for (int i = 0; i <= 8; ++i) {
@@ -132,10 +130,9 @@ TEST(Math, CosSinOfATurnFractionIsWithinAnUlpOfDouble) {
         }
     }
     for (int i = 0; i < 1000000; ++i) check((static_cast<float>(i) + 0.5f) / 1e6f);
-    EXPECT_LT(worst, 1.5e-7);
     // The small-angle pair over its whole range, ends included.
     for (int i = -100000; i <= 100000; ++i) {
-        float x = static_cast<float>(i) / 100000.0f * (3.14159265358979323846f / 4.0f);
+        float x = static_cast<float>(i) / 100000.0f * (pi / 4.0f);
         Vec2 cs = cos_sin_small(x);
         ASSERT_NEAR(cs.x, std::cos(static_cast<double>(x)), 1.2e-7) << x;
         ASSERT_NEAR(cs.y, std::sin(static_cast<double>(x)), 1.2e-7) << x;
