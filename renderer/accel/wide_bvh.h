@@ -94,13 +94,16 @@ struct WideRay {
         Vec3 inv = 1.0f / ray.direction;
         ox = WideFloats(ray.origin.x), oy = WideFloats(ray.origin.y), oz = WideFloats(ray.origin.z);
         ix = WideFloats(inv.x), iy = WideFloats(inv.y), iz = WideFloats(inv.z);
-        // By the sign bit, so that a -0 direction (inv = -inf) takes the upper plane as its near one.
-        near_x = std::signbit(inv.x) ? 3 : 0;
-        near_y = std::signbit(inv.y) ? 4 : 1;
-        near_z = std::signbit(inv.z) ? 5 : 2;
+        // By the sign bit, so that a -0 direction (inv = -inf) takes the upper plane as its near one. In
+        // arithmetic, not branches: a scattered ray's signs are random, and GCC made one of these a jump
+        // that missed its prediction on a third of the rays.
+        auto sign = [](float v) { return static_cast<int>(std::bit_cast<uint32_t>(v) >> 31); };
+        near_x = 3 * sign(inv.x);
+        near_y = 1 + 3 * sign(inv.y);
+        near_z = 2 + 3 * sign(inv.z);
         far_x = near_x ^ 3;  // 0 <-> 3
-        far_y = (near_y + 3) % 6;
-        far_z = (near_z + 3) % 6;
+        far_y = near_y ^ 5;  // 1 <-> 4
+        far_z = near_z ^ 7;  // 2 <-> 5
     }
 };
 

@@ -30,12 +30,13 @@ inline bool intersect_plane(const Plane& plane, const Ray& ray, float t_min, flo
 inline bool intersect_axis_plane(const Plane& plane, int axis, const Ray& ray, float t_min, float t_max, float* t) {
     float n = component(plane.normal, axis);
     float denom = n * component(ray.direction, axis);
-    if (denom == 0.0f) return false;
     float offset = component(plane.point, axis) - component(ray.origin, axis);
     float num = n * offset;
-    if (!(std::fabs(num) > gamma_bound(4) * (std::fabs(n) * std::fabs(offset)))) return false;
+    bool certain = std::fabs(num) > gamma_bound(4) * (std::fabs(n) * std::fabs(offset));
+    // One branch for the three tests (whether a scattered ray meets the floor is a coin toss). A zero denom
+    // needs none of its own: a certain, so nonzero, num over it is an infinity, which no (t_min, t_max) holds.
     float th = num / denom;
-    if (!(th > t_min && th < t_max)) return false;
+    if (!(certain & (th > t_min) & (th < t_max))) return false;
     *t = th;
     return true;
 }

@@ -4,6 +4,7 @@
 #include "math/math.h"
 
 #include <algorithm>
+#include <bit>
 
 namespace glint {
 
@@ -26,10 +27,16 @@ inline Vec2 cos_sin_turn(float u) {
     // Rounded to the nearest integer by adding and removing 2^23 (exact below 2^22; no SSE4.1 round needed).
     float q = (quarters + 0x1p23f) - 0x1p23f;
     Vec2 cs = cos_sin_small((quarters - q) * (pi / 2.0f));  // the difference is exact (Sterbenz)
-    int k = static_cast<int>(q) & 3;
-    // k quarter turns: (c, s) -> (-s, c) -> (-c, -s) -> (s, -c).
-    float c = (k & 1) ? cs.y : cs.x, s = (k & 1) ? cs.x : cs.y;
-    return Vec2((k == 1 || k == 2) ? -c : c, (k & 2) ? -s : s);
+    auto k = static_cast<uint32_t>(static_cast<int>(q)) & 3u;
+    // k quarter turns: (c, s) -> (-s, c) -> (-c, -s) -> (s, -c): a swap for odd k, then the x sign flipped
+    // for k = 1, 2 and the y sign for k = 2, 3. In bits, not branches: k is as random as u, and each branch
+    // on it missed its prediction every other scatter.
+    uint32_t swap = 0u - (k & 1u);
+    uint32_t c = std::bit_cast<uint32_t>(cs.x), s = std::bit_cast<uint32_t>(cs.y);
+    uint32_t x = (c & ~swap) | (s & swap), y = (s & ~swap) | (c & swap);
+    x ^= ((k + 1u) & 2u) << 30;
+    y ^= (k & 2u) << 30;
+    return Vec2(std::bit_cast<float>(x), std::bit_cast<float>(y));
 }
 
 /// Uniform direction on the unit sphere; pdf 1 / (4 pi) per steradian.
@@ -47,9 +54,15 @@ inline constexpr float uniform_sphere_pdf() { return 1.0f / (4.0f * pi); }
 inline Vec2 sample_uniform_disk(Vec2 u) {
     Vec2 o = 2.0f * u - Vec2(1.0f);
     if (o.x == 0.0f && o.y == 0.0f) return Vec2(0.0f);
-    if (std::fabs(o.x) > std::fabs(o.y)) return o.x * cos_sin_small((pi / 4.0f) * (o.y / o.x));
-    Vec2 cs = cos_sin_small((pi / 4.0f) * (o.x / o.y));
-    return o.y * Vec2(cs.y, cs.x);
+    // The larger coordinate r and the other one, chosen in bits: which is larger is a coin toss per sample.
+    uint32_t x_major = 0u - static_cast<uint32_t>(std::fabs(o.x) > std::fabs(o.y));
+    auto pick = [](uint32_t mask, float a, float b) {
+        return std::bit_cast<float>((std::bit_cast<uint32_t>(a) & mask) | (std::bit_cast<uint32_t>(b) & ~mask));
+    };
+    float r = pick(x_major, o.x, o.y), other = pick(x_major, o.y, o.x);
+    Vec2 cs = cos_sin_small((pi / 4.0f) * (other / r));
+    // (r cos, r sin) when x is the larger, else (r sin, r cos).
+    return Vec2(r * pick(x_major, cs.x, cs.y), r * pick(x_major, cs.y, cs.x));
 }
 
 }  // namespace glint
