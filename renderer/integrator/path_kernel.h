@@ -40,25 +40,35 @@ struct SelfHitTracker {
     }
 };
 
-/// The books' path loop compiled for the kernel_feature bits K, tracing rays with `intersect(ray, &hit)`
-/// (the closest hit in (0, infinity)): the built-in BVH's kernels and the Embree backend's share it.
-template <uint32_t K, class Intersect>
-Color trace_path_with(const CompiledScene& scene, Intersect&& intersect, Ray ray, int max_depth, PathSampler& sampler,
-                      PathStats* stats) {
-    constexpr bool emission = (K & kernel_feature::emission) != 0;
-    constexpr bool textures = (K & kernel_feature::textures) != 0;
-    Color radiance(0.0f), throughput(1.0f);
-    TextureResources resources = scene.texture_resources();
-    SelfHitTracker self_hits;
+/// One path of the books' estimator compiled for the kernel_feature bits K, as a state advanced a segment at a
+/// time: trace() finds the segment's hit (or ends the path on the background), scatter() ends the path at a
+/// light or an absorption or turns it, until `done`. A path is at most max_depth segments. Kept as a state so
+/// that a thread can step several independent paths together (trace_stream_with).
+template <uint32_t K>
+struct BooksPath {
+    Ray ray;
+    Color radiance{0.0f}, throughput{1.0f};
     int depth = 0;
-    for (; depth < max_depth; ++depth) {
+    bool done = false;
+    Hit hit;
+    SelfHitTracker self_hits;
+
+    template <class Intersect>
+    GLINT_HOT_INLINE bool trace(const CompiledScene& scene, Intersect&& intersect, PathSampler& sampler) {
         next_ray_key<K>(sampler, ray);
-        Hit hit;
         if (!intersect(ray, &hit)) {
             radiance += throughput * scene.eval_background(ray.direction);
-            break;
+            done = true;
+            return false;
         }
         self_hits.on_hit(hit);
+        return true;
+    }
+
+    GLINT_HOT_INLINE void scatter(const CompiledScene& scene, const TextureResources& resources, int max_depth,
+                                  PathSampler& sampler) {
+        constexpr bool emission = (K & kernel_feature::emission) != 0;
+        constexpr bool textures = (K & kernel_feature::textures) != 0;
         uint32_t material_index = 0;
         ShadingPoint sp = scene.shading_point_kernel<K>(ray, hit, &material_index);
         const Material& material = scene.materials[material_index];
@@ -74,24 +84,94 @@ Color trace_path_with(const CompiledScene& scene, Intersect&& intersect, Ray ray
             if (material.type == MaterialType::diffuse_light) {
                 // A light adds its emission and ends the path. Any other material emits nothing: adding its zero
                 // would change nothing, the radiance being still the +0 it started as (only a path's end adds
-                // to it in this loop), unless an overflowed throughput made the zero a NaN.
+                // to it), unless an overflowed throughput made the zero a NaN.
                 radiance += throughput * eval_emission(material, value, sp.front_face);
-                break;
+                done = true;
+                return;
             }
-        Scatter scatter;
+        Scatter s;
         sampler.start_dimension(sample_dimension::at(depth, sample_dimension::scatter));
-        if (!sample_scatter(material, value, ray.direction, sp, sampler, &scatter)) break;
-        throughput *= scatter.attenuation;
-        if (throughput == Color(0.0f)) break;
-        self_hits.on_leave(hit, scene.surface_kind(hit), sp, scatter.direction);
-        ray.origin = offset_ray_origin(sp.p, sp.p_error, sp.n, scatter.direction);
-        ray.direction = scatter.direction;
+        if (!sample_scatter(material, value, ray.direction, sp, sampler, &s)) {
+            done = true;
+            return;
+        }
+        throughput *= s.attenuation;
+        if (throughput == Color(0.0f)) {
+            done = true;
+            return;
+        }
+        self_hits.on_leave(hit, scene.surface_kind(hit), sp, s.direction);
+        ray.origin = offset_ray_origin(sp.p, sp.p_error, sp.n, s.direction);
+        ray.direction = s.direction;
+        if (++depth >= max_depth) done = true;
     }
-    if (stats) {
+
+    /// Adds the path's rays and self-hits, once it is done.
+    void add_stats(int max_depth, PathStats* stats) const {
+        if (!stats) return;
         stats->rays += static_cast<uint64_t>(std::min(depth + 1, max_depth));
         stats->self_hits += self_hits.count;
     }
-    return radiance;
+};
+
+/// The books' path loop for the bits K, tracing rays with `intersect(ray, &hit)` (the closest hit in
+/// (0, infinity)): the built-in BVH's kernels and the Embree backend's share it.
+template <uint32_t K, class Intersect>
+Color trace_path_with(const CompiledScene& scene, Intersect&& intersect, Ray ray, int max_depth, PathSampler& sampler,
+                      PathStats* stats) {
+    TextureResources resources = scene.texture_resources();
+    BooksPath<K> path;
+    path.ray = ray;
+    path.done = max_depth <= 0;
+    while (!path.done)
+        if (path.trace(scene, intersect, sampler)) path.scatter(scene, resources, max_depth, sampler);
+    path.add_stats(max_depth, stats);
+    return path.radiance;
+}
+
+/// The books' loop for the items [begin, end) of `stream`, interleaved_paths of them
+/// at a time, stepped together a segment at a time: each path's numbers are exactly those it would have
+/// alone, while the core overlaps one path's long dependency chains (square roots, divisions, the
+/// traversal's loads) with the other's. out[j - begin] is item j's radiance. (Handing a finished path's
+/// slot to the next item at once measured slower on cover and final: the refill costs more than the
+/// shorter path left alone at the end of a group.)
+template <uint32_t K, class Intersect>
+void trace_stream_with(const CompiledScene& scene, Intersect&& intersect, const SampleStream& stream, int64_t begin, int64_t end,
+                       int max_depth, PathStats* stats, Color* out) {
+    constexpr int N = interleaved_paths;
+    const int n = static_cast<int>(end - begin);
+    TextureResources resources = scene.texture_resources();
+    int64_t p = begin / stream.count;
+    int sample = static_cast<int>(begin % stream.count);
+    for (int first = 0; first < n; first += N) {
+        const int m = std::min(N, n - first);
+        BooksPath<K> path[N];
+        PathSampler sampler[N];
+        for (int i = 0; i < m; ++i) {
+            const SampleStream::Pixel& pixel = stream.pixels[p];
+            sampler[i] = PathSampler(stream.sampler, stream.seed, pixel.index, stream.first + static_cast<uint64_t>(sample));
+            path[i].ray = camera_ray(*stream.camera, pixel.x, pixel.y, sampler[i]);
+            if (++sample == stream.count) sample = 0, ++p;
+        }
+        int live = 0;
+        for (int i = 0; i < N; ++i) {
+            path[i].done = i >= m || max_depth <= 0;
+            live += !path[i].done;
+        }
+        while (live > 0) {
+            bool hit[N];
+            for (int i = 0; i < N; ++i) hit[i] = !path[i].done && path[i].trace(scene, intersect, sampler[i]);
+            live = 0;
+            for (int i = 0; i < N; ++i) {
+                if (hit[i]) path[i].scatter(scene, resources, max_depth, sampler[i]);
+                live += !path[i].done;
+            }
+        }
+        for (int i = 0; i < m; ++i) {
+            out[first + i] = path[i].radiance;
+            path[i].add_stats(max_depth, stats);
+        }
+    }
 }
 
 /// The power heuristic (beta = 2) weight of a strategy with density `a` against one with density `b`.
@@ -237,6 +317,15 @@ constexpr std::array<PathKernel, sizeof...(K)> make_path_kernel_table(std::integ
 template <template <uint32_t> class Kernel>
 constexpr std::array<PathKernel, kernel_feature::count> path_kernel_table() {
     return make_path_kernel_table<Kernel>(std::make_integer_sequence<uint32_t, kernel_feature::count>{});
+}
+/// A table of `Kernel<K>::trace_stream` for every K below kernel_feature::count, indexed by K.
+template <template <uint32_t> class Kernel, uint32_t... K>
+constexpr std::array<PathStreamKernel, sizeof...(K)> make_stream_kernel_table(std::integer_sequence<uint32_t, K...>) {
+    return {&Kernel<K>::trace_stream...};
+}
+template <template <uint32_t> class Kernel>
+constexpr std::array<PathStreamKernel, kernel_feature::count> stream_kernel_table() {
+    return make_stream_kernel_table<Kernel>(std::make_integer_sequence<uint32_t, kernel_feature::count>{});
 }
 /// The same for next-event estimation, `Kernel<K>::trace_nee`: compiled only for the K with emission,
 /// the books' loop standing for the others (a scene without lights has nothing to sample).

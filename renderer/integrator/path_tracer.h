@@ -3,6 +3,7 @@
 // next-event estimation, which at every diffuse vertex also samples a light and weighs both ways of finding
 // it by multiple importance sampling.
 
+#include "camera/camera.h"
 #include "math/sampler.h"
 #include "scene/compiled_scene.h"
 
@@ -47,5 +48,39 @@ Color trace_path(const CompiledScene& scene, Ray ray, int max_depth, PathSampler
 using PathKernel = Color (*)(const CompiledScene& scene, Ray ray, int max_depth, PathSampler& sampler, PathStats* stats);
 /// The kernel for exactly the features `mask` (kernel_feature bits) and the estimator.
 PathKernel select_path_kernel(uint32_t mask, Integrator integrator = Integrator::books);
+
+/// Pixel samples to trace as one stream: item j is sample first + j % count of pixel pixels[j / count], the
+/// order in which a film adds them.
+struct SampleStream {
+    struct Pixel {
+        uint64_t index;  ///< row-major in the image
+        int x, y;
+    };
+    const Camera* camera = nullptr;
+    SamplerKind sampler = SamplerKind::random;
+    uint64_t seed = 0;
+    const Pixel* pixels = nullptr;
+    uint64_t first = 0;  ///< the first sample index of every pixel
+    int count = 0;  ///< samples per pixel
+};
+
+/// The camera ray of a pixel sample, from the sampler's film, lens and time dimensions.
+inline Ray camera_ray(const Camera& camera, int x, int y, PathSampler& sampler) {
+    sampler.start_dimension(sample_dimension::film);
+    Vec2 film_pos = Vec2(static_cast<float>(x), static_cast<float>(y)) + sampler.get2d();
+    Vec2 lens = sampler.get2d();
+    float time = sampler.get1d();
+    return generate_ray(camera, film_pos, lens, time);
+}
+
+/// How many independent paths a stream kernel steps together: two overlap best (measured with 2, 3 and 4).
+inline constexpr int interleaved_paths = 2;
+
+/// The books' estimator for the items [begin, end) of a stream, out[j - begin] for item j: bit for bit what
+/// PathKernel gives for each sample's camera ray and sampler, and stats added to the same. It steps
+/// interleaved_paths paths together, so that one core overlaps their work.
+using PathStreamKernel = void (*)(const CompiledScene& scene, const SampleStream& stream, int64_t begin, int64_t end,
+                                  int max_depth, PathStats* stats, Color* out);
+PathStreamKernel select_path_stream_kernel(uint32_t mask);
 
 }  // namespace glint

@@ -28,6 +28,7 @@ inline bool parse_sampler(std::string_view name, SamplerKind* out) {
 /// The numbers of one pixel sample.
 class PathSampler {
 public:
+    PathSampler() = default;  ///< a placeholder, to be assigned before use
     /// Sample `sample` of pixel `pixel` under `seed`: every number it gives is a function of these alone.
     PathSampler(SamplerKind kind, uint64_t seed, uint64_t pixel, uint64_t sample)
         : m_rng(make_sample_rng(seed, pixel, sample)), m_kind(kind) {
