@@ -9,6 +9,8 @@
 #include "render/render.h"
 #include "scene/builtin_scenes.h"
 
+#include <cstring>
+
 using namespace glint;
 using glint::test::compile_ok;
 
@@ -96,4 +98,33 @@ TEST(Embree, RendersTheSameImageForAnyThreadCount) {
     render_pass(pool1, c, cam, settings, one, 4);
     render_pass(pool2, c, cam, settings, two, 4);
     EXPECT_EQ(one.film.linear_rgb(), two.film.linear_rgb());
+}
+
+TEST(Embree, StreamKernelTracesEverySampleAsTheSinglePathKernelDoes) {
+    // As Kernels.StreamKernelTracesEverySampleAsTheSinglePathKernelDoes, through Embree's queries.
+    for (const char* name : {"cornell-box", "final"}) {
+        Scene s = *make_builtin_scene(name);
+        CompiledScene c = with_embree(s);
+        ASSERT_TRUE(c.embree) << name;
+        Camera camera = make_camera(s.camera, 16, 16, c.render_origin);
+        std::vector<SampleStream::Pixel> pixels;
+        for (int x = 3; x < 8; ++x) pixels.push_back({static_cast<uint64_t>(9) * 16 + x, x, 9});
+        SampleStream stream{&camera, SamplerKind::random, 3, pixels.data(), 0, 3};
+        const int64_t end = static_cast<int64_t>(pixels.size()) * stream.count;
+        const uint32_t mask = c.features.kernel_mask();
+        for (Integrator integrator : {Integrator::books, Integrator::nee}) {
+            std::vector<Color> out(static_cast<size_t>(end));
+            PathStats stream_stats, single_stats;
+            select_embree_path_stream_kernel(mask, integrator)(c, stream, 0, end, 50, &stream_stats, out.data());
+            for (int64_t j = 0; j < end; ++j) {
+                const SampleStream::Pixel& p = pixels[static_cast<size_t>(j / stream.count)];
+                PathSampler sampler(stream.sampler, stream.seed, p.index, static_cast<uint64_t>(j % stream.count));
+                Ray ray = camera_ray(camera, p.x, p.y, sampler);
+                Color single = select_embree_path_kernel(mask, integrator)(c, ray, 50, sampler, &single_stats);
+                ASSERT_EQ(std::memcmp(&single, &out[static_cast<size_t>(j)], sizeof single), 0) << name << " item " << j;
+            }
+            EXPECT_EQ(stream_stats.rays, single_stats.rays) << name;
+            EXPECT_GT(stream_stats.rays, static_cast<uint64_t>(end)) << name;
+        }
+    }
 }

@@ -241,7 +241,7 @@ TEST(Kernels, AMaterialEditedIntoALightSwitchesTheSceneToAKernelWithEmission) {
 
 TEST(Kernels, StreamKernelTracesEverySampleAsTheSinglePathKernelDoes) {
     // The stream kernel steps two paths together; each must come out bit for bit as the one-path kernel traces
-    // it alone, with the same rays and self-hits counted. Three samples a pixel put a pixel's last sample and
+    // it alone, with the same rays and self-hits counted, for both estimators. Three samples a pixel put a pixel's last sample and
     // the next pixel's first in one pair, and a start at item 1 tests the stream's (pixel, sample) stepping.
     for (const char* name : {"cover", "cornell-box", "final", "cornell-smoke", "earth", "bouncing-spheres"}) {
         Scene s = *make_builtin_scene(name);
@@ -255,19 +255,21 @@ TEST(Kernels, StreamKernelTracesEverySampleAsTheSinglePathKernelDoes) {
             for (int depth : {0, 1, 50}) {
                 SampleStream stream{&camera, kind, 7, pixels.data(), 4, 3};
                 const int64_t begin = 1, end = static_cast<int64_t>(pixels.size()) * stream.count;
-                for (uint32_t mask : {c.features.kernel_mask(), kernel_feature::all}) {
+                for (uint32_t mask : {c.features.kernel_mask(), kernel_feature::all})
+                for (Integrator integrator : {Integrator::books, Integrator::nee}) {
                     std::vector<Color> out(static_cast<size_t>(end - begin));
                     PathStats stream_stats;
-                    select_path_stream_kernel(mask)(c, stream, begin, end, depth, &stream_stats, out.data());
+                    select_path_stream_kernel(mask, integrator)(c, stream, begin, end, depth, &stream_stats, out.data());
                     PathStats single_stats;
                     for (int64_t j = begin; j < end; ++j) {
                         const SampleStream::Pixel& p = pixels[static_cast<size_t>(j / stream.count)];
                         PathSampler sampler(kind, stream.seed, p.index, stream.first + static_cast<uint64_t>(j % stream.count));
                         Ray ray = camera_ray(camera, p.x, p.y, sampler);
-                        Color single = select_path_kernel(mask, Integrator::books)(c, ray, depth, sampler, &single_stats);
+                        Color single = select_path_kernel(mask, integrator)(c, ray, depth, sampler, &single_stats);
                         Color streamed = out[static_cast<size_t>(j - begin)];
                         ASSERT_EQ(std::memcmp(&single, &streamed, sizeof single), 0)
-                            << name << " item " << j << " depth " << depth << " mask " << mask;
+                            << name << " item " << j << " depth " << depth << " mask " << mask << " "
+                            << integrator_names[int(integrator)];
                     }
                     EXPECT_EQ(stream_stats.rays, single_stats.rays) << name << " depth " << depth;
                     EXPECT_EQ(stream_stats.self_hits, single_stats.self_hits) << name;

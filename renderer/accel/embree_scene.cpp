@@ -270,14 +270,32 @@ struct EmbreeKernel {
             scene, [&](const Ray& r, Hit* hit) { return embree_intersect(scene, r, infinity, hit); }, ray, max_depth,
             sampler, stats);
     }
+    static void trace_stream(const CompiledScene& scene, const SampleStream& stream, int64_t begin, int64_t end,
+                             int max_depth, PathStats* stats, Color* out) {
+        trace_stream_with<K>(
+            scene, [&](const Ray& r, Hit* hit) { return embree_intersect(scene, r, infinity, hit); }, stream, begin, end,
+            max_depth, stats, out);
+    }
+    static void trace_stream_nee(const CompiledScene& scene, const SampleStream& stream, int64_t begin, int64_t end,
+                                 int max_depth, PathStats* stats, Color* out) {
+        trace_stream_nee_with<K>(
+            scene, [&](const Ray& r, Hit* hit) { return embree_intersect(scene, r, infinity, hit); }, stream, begin, end,
+            max_depth, stats, out);
+    }
 };
 constexpr auto embree_kernels = path_kernel_table<EmbreeKernel>();
 constexpr auto embree_nee_kernels = nee_kernel_table<EmbreeKernel>();
+constexpr auto embree_stream_kernels = stream_kernel_table<EmbreeKernel>();
+constexpr auto embree_stream_nee_kernels = stream_nee_kernel_table<EmbreeKernel>();
 
 }  // namespace
 
 PathKernel select_embree_path_kernel(uint32_t mask, Integrator integrator) {
     return (integrator == Integrator::nee ? embree_nee_kernels : embree_kernels)[mask & kernel_feature::all];
+}
+
+PathStreamKernel select_embree_path_stream_kernel(uint32_t mask, Integrator integrator) {
+    return (integrator == Integrator::nee ? embree_stream_nee_kernels : embree_stream_kernels)[mask & kernel_feature::all];
 }
 
 }  // namespace glint

@@ -32,6 +32,8 @@ Result<std::shared_ptr<const EmbreeScene>> build_embree_scene(const CompiledScen
 bool embree_intersect(const CompiledScene& scene, const Ray& ray, float t_max, Hit* hit);
 /// The path kernel for the kernel_feature bits `mask` and the estimator, tracing through scene.embree.
 PathKernel select_embree_path_kernel(uint32_t mask, Integrator integrator = Integrator::books);
+/// The stream kernel for the bits `mask` and the estimator, tracing through scene.embree.
+PathStreamKernel select_embree_path_stream_kernel(uint32_t mask, Integrator integrator = Integrator::books);
 #endif
 
 }  // namespace glint

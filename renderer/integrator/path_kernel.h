@@ -114,65 +114,6 @@ struct BooksPath {
     }
 };
 
-/// The books' path loop for the bits K, tracing rays with `intersect(ray, &hit)` (the closest hit in
-/// (0, infinity)): the built-in BVH's kernels and the Embree backend's share it.
-template <uint32_t K, class Intersect>
-Color trace_path_with(const CompiledScene& scene, Intersect&& intersect, Ray ray, int max_depth, PathSampler& sampler,
-                      PathStats* stats) {
-    TextureResources resources = scene.texture_resources();
-    BooksPath<K> path;
-    path.ray = ray;
-    path.done = max_depth <= 0;
-    while (!path.done)
-        if (path.trace(scene, intersect, sampler)) path.scatter(scene, resources, max_depth, sampler);
-    path.add_stats(max_depth, stats);
-    return path.radiance;
-}
-
-/// The books' loop for the items [begin, end) of `stream`, interleaved_paths of them
-/// at a time, stepped together a segment at a time: each path's numbers are exactly those it would have
-/// alone, while the core overlaps one path's long dependency chains (square roots, divisions, the
-/// traversal's loads) with the other's. out[j - begin] is item j's radiance. (Handing a finished path's
-/// slot to the next item at once measured slower on cover and final: the refill costs more than the
-/// shorter path left alone at the end of a group.)
-template <uint32_t K, class Intersect>
-void trace_stream_with(const CompiledScene& scene, Intersect&& intersect, const SampleStream& stream, int64_t begin, int64_t end,
-                       int max_depth, PathStats* stats, Color* out) {
-    constexpr int N = interleaved_paths;
-    const int n = static_cast<int>(end - begin);
-    TextureResources resources = scene.texture_resources();
-    int64_t p = begin / stream.count;
-    int sample = static_cast<int>(begin % stream.count);
-    for (int first = 0; first < n; first += N) {
-        const int m = std::min(N, n - first);
-        BooksPath<K> path[N];
-        PathSampler sampler[N];
-        for (int i = 0; i < m; ++i) {
-            const SampleStream::Pixel& pixel = stream.pixels[p];
-            sampler[i] = PathSampler(stream.sampler, stream.seed, pixel.index, stream.first + static_cast<uint64_t>(sample));
-            path[i].ray = camera_ray(*stream.camera, pixel.x, pixel.y, sampler[i]);
-            if (++sample == stream.count) sample = 0, ++p;
-        }
-        int live = 0;
-        for (int i = 0; i < N; ++i) {
-            path[i].done = i >= m || max_depth <= 0;
-            live += !path[i].done;
-        }
-        while (live > 0) {
-            bool hit[N];
-            for (int i = 0; i < N; ++i) hit[i] = !path[i].done && path[i].trace(scene, intersect, sampler[i]);
-            live = 0;
-            for (int i = 0; i < N; ++i) {
-                if (hit[i]) path[i].scatter(scene, resources, max_depth, sampler[i]);
-                live += !path[i].done;
-            }
-        }
-        for (int i = 0; i < m; ++i) {
-            out[first + i] = path[i].radiance;
-            path[i].add_stats(max_depth, stats);
-        }
-    }
-}
 
 /// The power heuristic (beta = 2) weight of a strategy with density `a` against one with density `b`.
 inline float power_heuristic(float a, float b) {
@@ -193,38 +134,46 @@ Color material_value(const CompiledScene& scene, const TextureResources& resourc
         return texture.color;
 }
 
-/// The path loop with next-event estimation and multiple importance sampling (Integrator::nee), compiled
-/// for the kernel_feature bits K, which include emission (without lights it is the books' loop). Paths
-/// hold the books' depth limit: a light sampled at the vertex after segment d is segment d + 1, counted
-/// while d + 1 <= max_depth, so that both estimators sum the same paths.
-/// `roulette_after`: segments after which Russian roulette decides whether a path goes on (tests turn it
-/// off to compare).
-template <uint32_t K, class Intersect>
-Color trace_path_nee_with(const CompiledScene& scene, Intersect&& intersect, Ray ray, int max_depth,
-                          PathSampler& sampler, PathStats* stats, int roulette_after = 3) {
-    constexpr bool textures = (K & kernel_feature::textures) != 0;
-    // Nothing to sample (no lights, or emission only from planes): the books' loop, exactly, as the kernels
-    // compiled without emission run it.
-    if (scene.lights.empty()) return trace_path_with<K>(scene, intersect, ray, max_depth, sampler, stats);
-    Color radiance(0.0f), throughput(1.0f);
-    TextureResources resources = scene.texture_resources();
-    const LightSet& lights = scene.lights;
+/// One path with next-event estimation and multiple importance sampling (Integrator::nee) compiled for the
+/// kernel_feature bits K, which include emission, in a scene with lights (without, it is BooksPath), stepped
+/// as BooksPath is: trace() finds a segment's hit, scatter() weighs a light hit, samples a light with a
+/// shadow ray, and turns or ends the path. Paths hold the books' depth limit: a light sampled at the vertex
+/// after segment d is segment d + 1, counted while d + 1 <= max_depth, so that both estimators sum the same
+/// paths. `roulette_after`: segments after which Russian roulette decides whether a path goes on (tests
+/// turn it off to compare).
+template <uint32_t K>
+struct NeePath {
+    Ray ray;
+    Color radiance{0.0f}, throughput{1.0f};
+    int depth = 0;
+    bool done = false;
+    int roulette_after = 3;
+    Hit hit;
     SelfHitTracker self_hits;
     uint64_t rays = 0;
     // The last vertex: whether its scattering was sampled with a density (else the emission found next
     // takes full weight), that density for the direction taken, and where it was.
     bool last_has_density = false;
     float last_pdf = 0.0f;
-    Vec3 last_p(0.0f);
-    for (int depth = 0; depth < max_depth; ++depth) {
+    Vec3 last_p{0.0f};
+
+    template <class Intersect>
+    GLINT_HOT_INLINE bool trace(const CompiledScene& scene, Intersect&& intersect, PathSampler& sampler) {
         next_ray_key<K>(sampler, ray);
         ++rays;
-        Hit hit;
         if (!intersect(ray, &hit)) {
             radiance += throughput * scene.eval_background(ray.direction);
-            break;
+            done = true;
+            return false;
         }
         self_hits.on_hit(hit);
+        return true;
+    }
+
+    GLINT_HOT_INLINE void scatter(const CompiledScene& scene, const TextureResources& resources, int max_depth,
+                                  PathSampler& sampler) {
+        constexpr bool textures = (K & kernel_feature::textures) != 0;
+        const LightSet& lights = scene.lights;
         uint32_t material_index = 0;
         ShadingPoint sp = scene.shading_point_kernel<K>(ray, hit, &material_index);
         const Material& material = scene.materials[material_index];
@@ -240,7 +189,8 @@ Color trace_path_nee_with(const CompiledScene& scene, Intersect&& intersect, Ray
                 }
                 radiance += throughput * le * weight;
             }
-            break;  // lights do not scatter
+            done = true;  // lights do not scatter
+            return;
         }
         bool has_density = has_scatter_density(material);
         if (has_density && depth + 1 < max_depth) {
@@ -280,33 +230,155 @@ Color trace_path_nee_with(const CompiledScene& scene, Intersect&& intersect, Ray
                 }
             }
         }
-        Scatter scatter;
+        Scatter s;
         sampler.start_dimension(sample_dimension::at(depth, sample_dimension::scatter));
-        if (!sample_scatter(material, value, ray.direction, sp, sampler, &scatter)) break;
+        if (!sample_scatter(material, value, ray.direction, sp, sampler, &s)) {
+            done = true;
+            return;
+        }
         last_has_density = has_density;
         if (has_density) {
-            last_pdf = scatter_pdf(material, sp, scatter.direction);
+            last_pdf = scatter_pdf(material, sp, s.direction);
             last_p = sp.p;
         }
-        throughput *= scatter.attenuation;
-        if (throughput == Color(0.0f)) break;
+        throughput *= s.attenuation;
+        if (throughput == Color(0.0f)) {
+            done = true;
+            return;
+        }
         if (depth + 1 >= roulette_after) {
             float survive = std::min(1.0f, max_component(throughput));
             if (survive < 1.0f) {
                 sampler.start_dimension(sample_dimension::at(depth, sample_dimension::roulette));
-                if (sampler.get1d() >= survive) break;
+                if (sampler.get1d() >= survive) {
+                    done = true;
+                    return;
+                }
                 throughput /= survive;
             }
         }
-        self_hits.on_leave(hit, scene.surface_kind(hit), sp, scatter.direction);
-        ray.origin = offset_ray_origin(sp.p, sp.p_error, sp.n, scatter.direction);
-        ray.direction = scatter.direction;
+        self_hits.on_leave(hit, scene.surface_kind(hit), sp, s.direction);
+        ray.origin = offset_ray_origin(sp.p, sp.p_error, sp.n, s.direction);
+        ray.direction = s.direction;
+        if (++depth >= max_depth) done = true;
     }
-    if (stats) {
+
+    /// Adds the path's rays (segments and shadow rays) and self-hits, once it is done.
+    void add_stats(int, PathStats* stats) const {
+        if (!stats) return;
         stats->rays += rays;
         stats->self_hits += self_hits.count;
     }
-    return radiance;
+};
+
+/// A path of type Path traced alone from `ray`.
+template <class Path, class Intersect>
+Color trace_one(const CompiledScene& scene, Intersect&& intersect, Path path, int max_depth, PathSampler& sampler,
+                PathStats* stats) {
+    TextureResources resources = scene.texture_resources();
+    path.done = max_depth <= 0;
+    while (!path.done)
+        if (path.trace(scene, intersect, sampler)) path.scatter(scene, resources, max_depth, sampler);
+    path.add_stats(max_depth, stats);
+    return path.radiance;
+}
+
+/// The books' path loop for the bits K, tracing rays with `intersect(ray, &hit)` (the closest hit in
+/// (0, infinity)): the built-in BVH's kernels and the Embree backend's share it.
+template <uint32_t K, class Intersect>
+Color trace_path_with(const CompiledScene& scene, Intersect&& intersect, Ray ray, int max_depth, PathSampler& sampler,
+                      PathStats* stats) {
+    BooksPath<K> path;
+    path.ray = ray;
+    return trace_one(scene, intersect, path, max_depth, sampler, stats);
+}
+
+/// The next-event estimation loop for the bits K (with emission), tracing rays with `intersect`.
+template <uint32_t K, class Intersect>
+Color trace_path_nee_with(const CompiledScene& scene, Intersect&& intersect, Ray ray, int max_depth,
+                          PathSampler& sampler, PathStats* stats, int roulette_after = 3) {
+    // Nothing to sample (no lights, or emission only from planes): the books' loop, exactly, as the kernels
+    // compiled without emission run it.
+    if (scene.lights.empty()) return trace_path_with<K>(scene, intersect, ray, max_depth, sampler, stats);
+    NeePath<K> path;
+    path.ray = ray;
+    path.roulette_after = roulette_after;
+    return trace_one(scene, intersect, path, max_depth, sampler, stats);
+}
+
+/// Paths of type Path (BooksPath, NeePath) for the items [begin, end) of `stream`, interleaved_paths of
+/// them at a time, stepped together a segment at a time: each path's numbers are exactly those it would have
+/// alone, while the core overlaps one path's long dependency chains (square roots, divisions, the
+/// traversal's loads) with the other's. out[j - begin] is item j's radiance. (Handing a finished path's
+/// slot to the next item at once measured slower on cover and final: the refill costs more than the
+/// shorter path left alone at the end of a group.)
+template <class Path, class Intersect>
+void trace_stream_of(const CompiledScene& scene, Intersect&& intersect, const SampleStream& stream, int64_t begin, int64_t end,
+                     int max_depth, PathStats* stats, Color* out) {
+    constexpr int N = interleaved_paths;
+    const int n = static_cast<int>(end - begin);
+    TextureResources resources = scene.texture_resources();
+    int64_t p = begin / stream.count;
+    int sample = static_cast<int>(begin % stream.count);
+    // The camera rays of the next group are made before the current group is traced, so that their chains
+    // (the generator's steps, the lens warp, a normalisation) overlap its first segments.
+    PathSampler next_sampler[N];
+    Ray next_ray[N];
+    auto prepare = [&](int first) {
+        for (int i = 0; i < std::min(N, n - first); ++i) {
+            const SampleStream::Pixel& pixel = stream.pixels[p];
+            next_sampler[i] = PathSampler(stream.sampler, stream.seed, pixel.index, stream.first + static_cast<uint64_t>(sample));
+            next_ray[i] = camera_ray(*stream.camera, pixel.x, pixel.y, next_sampler[i]);
+            if (++sample == stream.count) sample = 0, ++p;
+        }
+    };
+    prepare(0);
+    for (int first = 0; first < n; first += N) {
+        const int m = std::min(N, n - first);
+        Path path[N];
+        PathSampler sampler[N];
+        for (int i = 0; i < m; ++i) {
+            sampler[i] = next_sampler[i];
+            path[i].ray = next_ray[i];
+        }
+        if (first + N < n) prepare(first + N);
+        int live = 0;
+        for (int i = 0; i < N; ++i) {
+            path[i].done = i >= m || max_depth <= 0;
+            live += !path[i].done;
+        }
+        while (live > 0) {
+            bool hit[N];
+            for (int i = 0; i < N; ++i) hit[i] = !path[i].done && path[i].trace(scene, intersect, sampler[i]);
+            live = 0;
+            for (int i = 0; i < N; ++i) {
+                if (hit[i]) path[i].scatter(scene, resources, max_depth, sampler[i]);
+                live += !path[i].done;
+            }
+        }
+        for (int i = 0; i < m; ++i) {
+            out[first + i] = path[i].radiance;
+            path[i].add_stats(max_depth, stats);
+        }
+    }
+}
+
+/// The books' loop for a stream's items (see trace_stream_of).
+template <uint32_t K, class Intersect>
+void trace_stream_with(const CompiledScene& scene, Intersect&& intersect, const SampleStream& stream, int64_t begin, int64_t end,
+                       int max_depth, PathStats* stats, Color* out) {
+    trace_stream_of<BooksPath<K>>(scene, intersect, stream, begin, end, max_depth, stats, out);
+}
+
+/// Next-event estimation for a stream's items: the books' loop in a scene without lights, as
+/// trace_path_nee_with.
+template <uint32_t K, class Intersect>
+void trace_stream_nee_with(const CompiledScene& scene, Intersect&& intersect, const SampleStream& stream, int64_t begin,
+                           int64_t end, int max_depth, PathStats* stats, Color* out) {
+    if (scene.lights.empty())
+        trace_stream_of<BooksPath<K>>(scene, intersect, stream, begin, end, max_depth, stats, out);
+    else
+        trace_stream_of<NeePath<K>>(scene, intersect, stream, begin, end, max_depth, stats, out);
 }
 
 /// A table of `Kernel<K>::trace` (the books' loop) for every K below kernel_feature::count, indexed by K.
@@ -318,7 +390,8 @@ template <template <uint32_t> class Kernel>
 constexpr std::array<PathKernel, kernel_feature::count> path_kernel_table() {
     return make_path_kernel_table<Kernel>(std::make_integer_sequence<uint32_t, kernel_feature::count>{});
 }
-/// A table of `Kernel<K>::trace_stream` for every K below kernel_feature::count, indexed by K.
+/// A table of `Kernel<K>::trace_stream` for every K below kernel_feature::count, indexed by K, and the same
+/// for next-event estimation, `Kernel<K>::trace_stream_nee` where K has emission (else the books' loop).
 template <template <uint32_t> class Kernel, uint32_t... K>
 constexpr std::array<PathStreamKernel, sizeof...(K)> make_stream_kernel_table(std::integer_sequence<uint32_t, K...>) {
     return {&Kernel<K>::trace_stream...};
@@ -326,6 +399,14 @@ constexpr std::array<PathStreamKernel, sizeof...(K)> make_stream_kernel_table(st
 template <template <uint32_t> class Kernel>
 constexpr std::array<PathStreamKernel, kernel_feature::count> stream_kernel_table() {
     return make_stream_kernel_table<Kernel>(std::make_integer_sequence<uint32_t, kernel_feature::count>{});
+}
+template <template <uint32_t> class Kernel, uint32_t... K>
+constexpr std::array<PathStreamKernel, sizeof...(K)> make_stream_nee_kernel_table(std::integer_sequence<uint32_t, K...>) {
+    return {((K & kernel_feature::emission) != 0 ? &Kernel<K | kernel_feature::emission>::trace_stream_nee : &Kernel<K>::trace_stream)...};
+}
+template <template <uint32_t> class Kernel>
+constexpr std::array<PathStreamKernel, kernel_feature::count> stream_nee_kernel_table() {
+    return make_stream_nee_kernel_table<Kernel>(std::make_integer_sequence<uint32_t, kernel_feature::count>{});
 }
 /// The same for next-event estimation, `Kernel<K>::trace_nee`: compiled only for the K with emission,
 /// the books' loop standing for the others (a scene without lights has nothing to sample).

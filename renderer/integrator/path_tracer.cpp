@@ -22,6 +22,12 @@ struct BvhKernel {
             scene, [&](const Ray& r, Hit* hit) { return scene.intersect_kernel<K>(r, 0.0f, infinity, hit); }, stream,
             begin, end, max_depth, stats, out);
     }
+    static void trace_stream_nee(const CompiledScene& scene, const SampleStream& stream, int64_t begin, int64_t end,
+                                 int max_depth, PathStats* stats, Color* out) {
+        trace_stream_nee_with<K>(
+            scene, [&](const Ray& r, Hit* hit) { return scene.intersect_kernel<K>(r, 0.0f, infinity, hit); }, stream,
+            begin, end, max_depth, stats, out);
+    }
     static Color trace_nee(const CompiledScene& scene, Ray ray, int max_depth, PathSampler& sampler, PathStats* stats) {
         return trace_path_nee_with<K>(
             scene, [&](const Ray& r, Hit* hit) { return scene.intersect_kernel<K>(r, 0.0f, infinity, hit); }, ray,
@@ -31,6 +37,7 @@ struct BvhKernel {
 constexpr auto path_kernels = path_kernel_table<BvhKernel>();
 constexpr auto nee_kernels = nee_kernel_table<BvhKernel>();
 constexpr auto stream_kernels = stream_kernel_table<BvhKernel>();
+constexpr auto stream_nee_kernels = stream_nee_kernel_table<BvhKernel>();
 
 }  // namespace
 
@@ -38,7 +45,9 @@ PathKernel select_path_kernel(uint32_t mask, Integrator integrator) {
     return (integrator == Integrator::nee ? nee_kernels : path_kernels)[mask & kernel_feature::all];
 }
 
-PathStreamKernel select_path_stream_kernel(uint32_t mask) { return stream_kernels[mask & kernel_feature::all]; }
+PathStreamKernel select_path_stream_kernel(uint32_t mask, Integrator integrator) {
+    return (integrator == Integrator::nee ? stream_nee_kernels : stream_kernels)[mask & kernel_feature::all];
+}
 
 Color trace_path(const CompiledScene& scene, Ray ray, int max_depth, PathSampler& sampler, PathStats* stats,
                  Integrator integrator) {

@@ -76,11 +76,11 @@ inline Ray camera_ray(const Camera& camera, int x, int y, PathSampler& sampler) 
 /// How many independent paths a stream kernel steps together: two overlap best (measured with 2, 3 and 4).
 inline constexpr int interleaved_paths = 2;
 
-/// The books' estimator for the items [begin, end) of a stream, out[j - begin] for item j: bit for bit what
+/// The estimator for the items [begin, end) of a stream, out[j - begin] for item j: bit for bit what
 /// PathKernel gives for each sample's camera ray and sampler, and stats added to the same. It steps
 /// interleaved_paths paths together, so that one core overlaps their work.
 using PathStreamKernel = void (*)(const CompiledScene& scene, const SampleStream& stream, int64_t begin, int64_t end,
                                   int max_depth, PathStats* stats, Color* out);
-PathStreamKernel select_path_stream_kernel(uint32_t mask);
+PathStreamKernel select_path_stream_kernel(uint32_t mask, Integrator integrator = Integrator::books);
 
 }  // namespace glint

@@ -19,13 +19,13 @@ Color sample_pixel(PathKernel kernel, const CompiledScene& scene, const Camera& 
     return kernel(scene, ray, settings.max_depth, sampler, stats);
 }
 
-/// The stream kernel, where the settings have one (the books' estimator on the built-in BVH), else null.
+/// The kernel that traces a pass's samples as streams, for the settings' estimator and backend.
 PathStreamKernel stream_kernel_for(const CompiledScene& scene, const RenderSettings& settings) {
-    if (settings.integrator != Integrator::books) return nullptr;
+    uint32_t mask = settings.generic_kernel ? kernel_feature::all : scene.features.kernel_mask();
 #ifdef GLINT_HAVE_EMBREE
-    if (settings.embree && scene.embree) return nullptr;
+    if (settings.embree && scene.embree) return select_embree_path_stream_kernel(mask, settings.integrator);
 #endif
-    return select_path_stream_kernel(settings.generic_kernel ? kernel_feature::all : scene.features.kernel_mask());
+    return select_path_stream_kernel(mask, settings.integrator);
 }
 
 PathKernel kernel_for(const CompiledScene& scene, const RenderSettings& settings) {
@@ -91,8 +91,7 @@ bool render_pass(ThreadPool& pool, const CompiledScene& scene, const Camera& cam
     std::atomic<int> tiles_done{0};
     std::atomic<uint64_t> self_hits{0};
     std::mutex progress_mutex;
-    const PathKernel kernel = kernel_for(scene, settings);
-    const PathStreamKernel stream_kernel = count > 0 ? stream_kernel_for(scene, settings) : nullptr;
+    const PathStreamKernel kernel = stream_kernel_for(scene, settings);
 
     pool.parallel_for(tile_count, [&](int tile) {
         if (cancelled.load(std::memory_order_relaxed)) return;
@@ -104,38 +103,29 @@ bool render_pass(ThreadPool& pool, const CompiledScene& scene, const Camera& cam
         int x1 = std::min(x0 + tile_size, film.width()), y1 = std::min(y0 + tile_size, film.height());
         PathStats stats;
         const uint8_t* converged = state.converged.empty() ? nullptr : state.converged.data();
-        if (stream_kernel) {
-            // The tile's pixels still sampling, then their samples as one stream, traced a chunk at a time
-            // and added in the stream's order: pixel by pixel, each pixel's samples in order.
-            SampleStream::Pixel pixels[tile_size * tile_size];
-            int pixel_count = 0;
-            for (int y = y0; y < y1; ++y)
-                for (int x = x0; x < x1; ++x) {
-                    uint64_t pixel = static_cast<uint64_t>(y) * film.width() + x;
-                    if (!converged || !converged[pixel]) pixels[pixel_count++] = {pixel, x, y};
-                }
-            SampleStream stream{&camera, settings.sampler, settings.seed, pixels, static_cast<uint64_t>(first), count};
-            constexpr int chunk = 256;
-            Color out[chunk];
-            const int64_t items = static_cast<int64_t>(pixel_count) * count;
-            for (int64_t begin = 0; begin < items; begin += chunk) {
-                int64_t end = std::min<int64_t>(items, begin + chunk);
-                stream_kernel(scene, stream, begin, end, settings.max_depth, &stats, out);
-                int64_t p = begin / count;
-                int s = static_cast<int>(begin % count);
-                for (int64_t j = begin; j < end; ++j) {
-                    film.add_sample(pixels[p].x, pixels[p].y, out[j - begin]);
-                    if (++s == count) s = 0, ++p;
-                }
-            }
-        } else
+        // The tile's pixels still sampling, then their samples as one stream, traced a chunk at a time
+        // and added in the stream's order: pixel by pixel, each pixel's samples in order.
+        SampleStream::Pixel pixels[tile_size * tile_size];
+        int pixel_count = 0;
         for (int y = y0; y < y1; ++y)
             for (int x = x0; x < x1; ++x) {
                 uint64_t pixel = static_cast<uint64_t>(y) * film.width() + x;
-                if (converged && converged[pixel]) continue;
-                for (int s = first; s < first + count; ++s)
-                    film.add_sample(x, y, sample_pixel(kernel, scene, camera, settings, x, y, pixel, static_cast<uint64_t>(s), &stats));
+                if (!converged || !converged[pixel]) pixels[pixel_count++] = {pixel, x, y};
             }
+        SampleStream stream{&camera, settings.sampler, settings.seed, pixels, static_cast<uint64_t>(first), count};
+        constexpr int chunk = 256;
+        Color out[chunk];
+        const int64_t items = static_cast<int64_t>(pixel_count) * count;
+        for (int64_t begin = 0; begin < items; begin += chunk) {
+            int64_t end = std::min<int64_t>(items, begin + chunk);
+            kernel(scene, stream, begin, end, settings.max_depth, &stats, out);
+            int64_t p = begin / count;
+            int s = static_cast<int>(begin % count);
+            for (int64_t j = begin; j < end; ++j) {
+                film.add_sample(pixels[p].x, pixels[p].y, out[j - begin]);
+                if (++s == count) s = 0, ++p;
+            }
+        }
         if (control.rays) *control.rays += stats.rays;
         self_hits += stats.self_hits;
         int done = ++tiles_done;
