@@ -11,7 +11,7 @@ namespace glint {
 /// Origin for a ray leaving surface point `p` along `direction`. `p_error` bounds, per axis, how far the
 /// computed `p` may lie from the true surface point; `normal` is the geometric normal (either side, any
 /// length). A zero error gives `p` itself: the point is exactly on the surface.
-inline Vec3 offset_ray_origin(Vec3 p, Vec3 p_error, Vec3 normal, Vec3 direction) {
+[[gnu::always_inline]] inline Vec3 offset_ray_origin(Vec3 p, Vec3 p_error, Vec3 normal, Vec3 direction) {
     float d = dot(abs(normal), p_error);
     Vec3 offset = d * normal;
     if (dot(direction, normal) < 0.0f) offset = -offset;

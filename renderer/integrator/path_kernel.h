@@ -316,6 +316,7 @@ template <class Path, class Intersect>
 void trace_stream_of(const CompiledScene& scene, Intersect&& intersect, const SampleStream& stream, int64_t begin, int64_t end,
                      int max_depth, PathStats* stats, Color* out) {
     constexpr int N = interleaved_paths;
+    static_assert(N == 2, "the loop below steps a pair");
     const int n = static_cast<int>(end - begin);
     TextureResources resources = scene.texture_resources();
     int64_t p = begin / stream.count;
@@ -342,20 +343,18 @@ void trace_stream_of(const CompiledScene& scene, Intersect&& intersect, const Sa
             path[i].ray = next_ray[i];
         }
         if (first + N < n) prepare(first + N);
-        int live = 0;
-        for (int i = 0; i < N; ++i) {
-            path[i].done = i >= m || max_depth <= 0;
-            live += !path[i].done;
+        for (int i = 0; i < N; ++i) path[i].done = i >= m || max_depth <= 0;
+        // Both paths a segment at a time while both go on, then the longer alone.
+        while (!path[0].done && !path[1].done) {
+            bool hit0 = path[0].trace(scene, intersect, sampler[0]);
+            bool hit1 = path[1].trace(scene, intersect, sampler[1]);
+            if (hit0) path[0].scatter(scene, resources, max_depth, sampler[0]);
+            if (hit1) path[1].scatter(scene, resources, max_depth, sampler[1]);
         }
-        while (live > 0) {
-            bool hit[N];
-            for (int i = 0; i < N; ++i) hit[i] = !path[i].done && path[i].trace(scene, intersect, sampler[i]);
-            live = 0;
-            for (int i = 0; i < N; ++i) {
-                if (hit[i]) path[i].scatter(scene, resources, max_depth, sampler[i]);
-                live += !path[i].done;
-            }
-        }
+#pragma GCC unroll 1
+        for (int i = 0; i < N; ++i)
+            while (!path[i].done)
+                if (path[i].trace(scene, intersect, sampler[i])) path[i].scatter(scene, resources, max_depth, sampler[i]);
         for (int i = 0; i < m; ++i) {
             out[first + i] = path[i].radiance;
             path[i].add_stats(max_depth, stats);

@@ -65,7 +65,7 @@ struct SampleStream {
 };
 
 /// The camera ray of a pixel sample, from the sampler's film, lens and time dimensions.
-inline Ray camera_ray(const Camera& camera, int x, int y, PathSampler& sampler) {
+[[gnu::always_inline]] inline Ray camera_ray(const Camera& camera, int x, int y, PathSampler& sampler) {
     sampler.start_dimension(sample_dimension::film);
     Vec2 film_pos = Vec2(static_cast<float>(x), static_cast<float>(y)) + sampler.get2d();
     Vec2 lens = sampler.get2d();

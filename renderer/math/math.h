@@ -62,7 +62,7 @@ T luminance(T r, T g, T b) {
 inline float luminance(Color c) { return luminance(c.r, c.g, c.b); }
 
 /// Unit vector along v, or `fallback` when v has (near) zero length.
-inline Vec3 safe_normalize(Vec3 v, Vec3 fallback = Vec3(0, 0, 1)) {
+[[gnu::always_inline]] inline Vec3 safe_normalize(Vec3 v, Vec3 fallback = Vec3(0, 0, 1)) {
     float l2 = length_squared(v);
     return l2 > 1e-30f ? v / std::sqrt(l2) : fallback;
 }

@@ -42,14 +42,14 @@ public:
     void start_dimension(uint32_t d) { m_dimension = d; }
 
     /// One number in [0, 1); advances one dimension.
-    float get1d() {
+    [[gnu::always_inline]] float get1d() {
         if (m_kind == SamplerKind::random) return m_rng.next_float();
         return sobol_get1d();
     }
     /// Two numbers in [0, 1)^2 (one 2D dimension of the sequence); advances one dimension. The independent
     /// sampler draws the second coordinate first: that is the order in which GCC evaluated the books'
     /// `Vec2(rand(), rand())` in Glint's first releases, so their images stay bit for bit what they were.
-    Vec2 get2d() {
+    [[gnu::always_inline]] Vec2 get2d() {
         if (m_kind == SamplerKind::random) {
             float y = m_rng.next_float();
             float x = m_rng.next_float();
@@ -59,10 +59,10 @@ public:
     }
     /// 32 random bits that key a ray's stateless decisions (a medium's free flight): always from the
     /// independent generator, whichever the sampler.
-    uint32_t next_key() { return m_rng.next_u32(); }
+    [[gnu::always_inline]] uint32_t next_key() { return m_rng.next_u32(); }
     /// Moves past the next key without computing it, for kernels whose rays read none (no media): the
     /// numbers drawn after it are the same either way.
-    void skip_key() { m_rng.advance(); }
+    [[gnu::always_inline]] void skip_key() { m_rng.advance(); }
 
 private:
     // The low-discrepancy draws out of line, so that the independent ones (a few instructions) inline.
