@@ -43,7 +43,7 @@ struct SelfHitTracker {
 /// One path of the books' estimator compiled for the kernel_feature bits K, as a state advanced a segment at a
 /// time: trace() finds the segment's hit (or ends the path on the background), scatter() ends the path at a
 /// light or an absorption or turns it, until `done`. A path is at most max_depth segments. Kept as a state so
-/// that a thread can step several independent paths together (trace_stream_with).
+/// that a thread can step several independent paths together (trace_stream_of).
 template <uint32_t K>
 struct BooksPath {
     Ray ray;
@@ -113,7 +113,6 @@ struct BooksPath {
         stats->self_hits += self_hits.count;
     }
 };
-
 
 /// The power heuristic (beta = 2) weight of a strategy with density `a` against one with density `b`.
 inline float power_heuristic(float a, float b) {
