@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <type_traits>
 #include <utility>
 
 namespace glint {
@@ -309,8 +310,8 @@ Color trace_path_nee_with(const CompiledScene& scene, Intersect&& intersect, Ray
 /// them at a time, stepped together a segment at a time: each path's numbers are exactly those it would have
 /// alone, while the core overlaps one path's long dependency chains (square roots, divisions, the
 /// traversal's loads) with the other's. out[j - begin] is item j's radiance. (Handing a finished path's
-/// slot to the next item at once measured slower on cover and final: the refill costs more than the
-/// shorter path left alone at the end of a group.)
+/// slot to the next item at once, rather than letting the pair's shorter path wait, measured slower on
+/// cover and final.)
 template <class Path, class Intersect>
 void trace_stream_of(const CompiledScene& scene, Intersect&& intersect, const SampleStream& stream, int64_t begin, int64_t end,
                      int max_depth, PathStats* stats, Color* out) {
@@ -379,42 +380,42 @@ void trace_stream_nee_with(const CompiledScene& scene, Intersect&& intersect, co
         trace_stream_of<NeePath<K>>(scene, intersect, stream, begin, end, max_depth, stats, out);
 }
 
-/// A table of `Kernel<K>::trace` (the books' loop) for every K below kernel_feature::count, indexed by K.
-template <template <uint32_t> class Kernel, uint32_t... K>
-constexpr std::array<PathKernel, sizeof...(K)> make_path_kernel_table(std::integer_sequence<uint32_t, K...>) {
-    return {&Kernel<K>::trace...};
+/// The table {make(K) for every K below kernel_feature::count}, indexed by K: `make` takes K as a
+/// std::integral_constant and returns that kernel's function.
+template <class Function, class Make, uint32_t... K>
+constexpr std::array<Function, sizeof...(K)> kernel_table(Make make, std::integer_sequence<uint32_t, K...>) {
+    return {make(std::integral_constant<uint32_t, K>{})...};
 }
+template <class Function, class Make>
+constexpr std::array<Function, kernel_feature::count> kernel_table(Make make) {
+    return kernel_table<Function>(make, std::make_integer_sequence<uint32_t, kernel_feature::count>{});
+}
+
+/// `Kernel<K>::trace` (the books' loop) for every K.
 template <template <uint32_t> class Kernel>
 constexpr std::array<PathKernel, kernel_feature::count> path_kernel_table() {
-    return make_path_kernel_table<Kernel>(std::make_integer_sequence<uint32_t, kernel_feature::count>{});
-}
-/// A table of `Kernel<K>::trace_stream` for every K below kernel_feature::count, indexed by K, and the same
-/// for next-event estimation, `Kernel<K>::trace_stream_nee` where K has emission (else the books' loop).
-template <template <uint32_t> class Kernel, uint32_t... K>
-constexpr std::array<PathStreamKernel, sizeof...(K)> make_stream_kernel_table(std::integer_sequence<uint32_t, K...>) {
-    return {&Kernel<K>::trace_stream...};
-}
-template <template <uint32_t> class Kernel>
-constexpr std::array<PathStreamKernel, kernel_feature::count> stream_kernel_table() {
-    return make_stream_kernel_table<Kernel>(std::make_integer_sequence<uint32_t, kernel_feature::count>{});
-}
-template <template <uint32_t> class Kernel, uint32_t... K>
-constexpr std::array<PathStreamKernel, sizeof...(K)> make_stream_nee_kernel_table(std::integer_sequence<uint32_t, K...>) {
-    return {((K & kernel_feature::emission) != 0 ? &Kernel<K | kernel_feature::emission>::trace_stream_nee : &Kernel<K>::trace_stream)...};
-}
-template <template <uint32_t> class Kernel>
-constexpr std::array<PathStreamKernel, kernel_feature::count> stream_nee_kernel_table() {
-    return make_stream_nee_kernel_table<Kernel>(std::make_integer_sequence<uint32_t, kernel_feature::count>{});
+    return kernel_table<PathKernel>([](auto k) { return &Kernel<k>::trace; });
 }
 /// The same for next-event estimation, `Kernel<K>::trace_nee`: compiled only for the K with emission,
 /// the books' loop standing for the others (a scene without lights has nothing to sample).
-template <template <uint32_t> class Kernel, uint32_t... K>
-constexpr std::array<PathKernel, sizeof...(K)> make_nee_kernel_table(std::integer_sequence<uint32_t, K...>) {
-    return {((K & kernel_feature::emission) != 0 ? &Kernel<K | kernel_feature::emission>::trace_nee : &Kernel<K>::trace)...};
-}
 template <template <uint32_t> class Kernel>
 constexpr std::array<PathKernel, kernel_feature::count> nee_kernel_table() {
-    return make_nee_kernel_table<Kernel>(std::make_integer_sequence<uint32_t, kernel_feature::count>{});
+    return kernel_table<PathKernel>([](auto k) -> PathKernel {
+        if constexpr ((k & kernel_feature::emission) != 0) return &Kernel<k | kernel_feature::emission>::trace_nee;
+        else return &Kernel<k>::trace;
+    });
+}
+/// The stream kernels of both estimators, as the two tables above.
+template <template <uint32_t> class Kernel>
+constexpr std::array<PathStreamKernel, kernel_feature::count> stream_kernel_table() {
+    return kernel_table<PathStreamKernel>([](auto k) { return &Kernel<k>::trace_stream; });
+}
+template <template <uint32_t> class Kernel>
+constexpr std::array<PathStreamKernel, kernel_feature::count> stream_nee_kernel_table() {
+    return kernel_table<PathStreamKernel>([](auto k) -> PathStreamKernel {
+        if constexpr ((k & kernel_feature::emission) != 0) return &Kernel<k | kernel_feature::emission>::trace_stream_nee;
+        else return &Kernel<k>::trace_stream;
+    });
 }
 
 }  // namespace glint
