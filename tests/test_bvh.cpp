@@ -1,4 +1,5 @@
 #include "test_util.h"
+#include <cstring>
 
 #include "math/sampling.h"
 #include "scene/builtin_scenes.h"
@@ -348,7 +349,7 @@ namespace {
 
 /// A room of quads with `boxes` rotated boxes in it, each its own group placed once by a rotation and a
 /// translation, as the Cornell box's two are.
-Scene room_with_rotated_boxes(uint64_t seed, int boxes) {
+Scene room_with_rotated_boxes(uint64_t seed, int boxes, bool sphere = true) {
     Rng rng(seed, 5);
     Scene s;
     uint32_t m = add_lambertian(s, Color(0.7f));
@@ -356,7 +357,7 @@ Scene room_with_rotated_boxes(uint64_t seed, int boxes) {
     root.objects.push_back({QuadShape{DVec3(-10, -10, -10), DVec3(20, 0, 0), DVec3(0, 20, 0)}, m});
     root.objects.push_back({QuadShape{DVec3(-10, -10, -10), DVec3(0, 0, 20), DVec3(20, 0, 0)}, m});
     root.objects.push_back({QuadShape{DVec3(-10, -10, -10), DVec3(0, 20, 0), DVec3(0, 0, 20)}, m});
-    root.objects.push_back({SphereShape{DVec3(6, -7, 6), 2.0f, std::nullopt}, m});
+    if (sphere) root.objects.push_back({SphereShape{DVec3(6, -7, 6), 2.0f, std::nullopt}, m});
     for (int k = 0; k < boxes; ++k) {
         uint32_t g = s.add_group("box" + std::to_string(k));
         DVec3 size(1.0 + 4.0 * rng.next_float(), 1.0 + 6.0 * rng.next_float(), 1.0 + 4.0 * rng.next_float());
@@ -419,4 +420,83 @@ TEST(OrientedBoxes, SameHitsAsTheTlasOverTheSameInstancesBitForBit) {
     }
     EXPECT_GT(box_hits, 3000);  // the boxes are hit often: the comparison is not vacuous
     EXPECT_GT(blocked, 3000);
+}
+
+// A box scene whose room is one block of axis-aligned quads is traced a packet of rays at a time
+// (intersect_packet): each lane must find exactly the hit the ray finds alone, distance, instance,
+// primitive, face and quad coordinates alike, at the edges where the room's quads and the boxes' faces meet
+// as elsewhere, and for directions with zero components.
+TEST(RayPackets, SameHitsAsOneRayAtATimeBitForBit) {
+    EXPECT_TRUE(compile_ok(*make_builtin_scene("cornell-box")).packet_ready());
+    EXPECT_FALSE(compile_ok(*make_builtin_scene("cornell-smoke")).packet_ready());  // media boxes
+    EXPECT_FALSE(compile_ok(*make_builtin_scene("cover")).packet_ready());
+    EXPECT_FALSE(compile_ok(room_with_rotated_boxes(1, 2)).packet_ready());  // a sphere in the room
+    int quad_hits = 0, box_hits = 0, misses = 0;
+    for (uint64_t seed = 0; seed <= 4; ++seed) {
+        CompiledScene c = seed == 0 ? compile_ok(*make_builtin_scene("cornell-box"))
+                                    : compile_ok(room_with_rotated_boxes(seed, 1 + static_cast<int>(seed) % simd_width, false));
+        ASSERT_TRUE(c.packet_ready()) << "seed " << seed;
+        ASSERT_GT(c.packet_quad_count, 0);
+        Aabb bounds = c.tlas.bounds;
+        Vec3 size = bounds.upper - bounds.lower;
+        Rng rng(seed, 23);
+        for (int round = 0; round < 1000; ++round) {
+            RayPacket packet;
+            Ray rays[simd_width];
+            for (int lane = 0; lane < simd_width; ++lane) {
+                Ray& r = rays[lane];
+                Vec3 u(rng.next_float(), rng.next_float(), rng.next_float());
+                r.origin = bounds.lower - 0.1f * size + 1.2f * size * u;
+                int kind = (round * simd_width + lane) % 4;
+                if (kind == 0) {
+                    r.direction = sample_uniform_sphere(Vec2(rng.next_float(), rng.next_float()));
+                } else if (kind == 1) {  // at a box's corner or along its edge
+                    uint32_t inst_index = c.oriented_boxes.instance[rng.next_u32() % c.oriented_boxes.count];
+                    const InstancePrim& inst = c.instances[inst_index];
+                    const Aabb& box = c.blases[inst.blas].boxes[0];
+                    Vec3 p(rng.next_float() < 0.5f ? box.lower.x : box.upper.x, rng.next_float() < 0.5f ? box.lower.y : box.upper.y,
+                           rng.next_float() < 0.5f ? box.lower.z : box.upper.z);
+                    int axis = static_cast<int>(rng.next_u32() % 3);
+                    p[axis] = box.lower[axis] + (box.upper[axis] - box.lower[axis]) * rng.next_float();
+                    r.direction = inst.world_from_object.point(p) - r.origin;
+                } else if (kind == 2) {  // at an edge or corner of the room's quads, where two or three meet
+                    const PacketQuad& q = c.packet_quads[rng.next_u32() % static_cast<uint32_t>(c.packet_quad_count)];
+                    const QuadPrim& quad = c.blases[c.instances[c.box_scene_root].blas].quads[q.prim];
+                    float a = rng.next_float() < 0.5f ? 0.0f : 1.0f, b = rng.next_float();
+                    if (rng.next_float() < 0.5f) std::swap(a, b);
+                    if (rng.next_float() < 0.3f) b = std::round(b);
+                    r.direction = (quad.q + a * quad.u + b * quad.v) - r.origin;
+                } else {  // along the axes: zero components, some of them negative zeros
+                    r.direction = Vec3(0.0f);
+                    int axis = static_cast<int>(rng.next_u32() % 3);
+                    r.direction[axis] = rng.next_float() < 0.5f ? -1.0f : 1.0f;
+                    if (rng.next_float() < 0.5f) r.direction[(axis + 1) % 3] = -0.0f;
+                    if (rng.next_float() < 0.3f) r.direction[(axis + 2) % 3] = 0.25f;
+                }
+                packet.set(lane, r);
+            }
+            Hit hits[simd_width];
+            int found = c.intersect_packet(packet, hits);
+            for (int lane = 0; lane < simd_width; ++lane) {
+                Hit alone;
+                bool hit = c.intersect_kernel<kernel_feature::emission | kernel_feature::transforms>(rays[lane], 0.0f, infinity, &alone);
+                ASSERT_EQ(hit, ((found >> lane) & 1) != 0) << "seed " << seed << " round " << round << " lane " << lane;
+                if (!hit) {
+                    ++misses;
+                    continue;
+                }
+                const Hit& h = hits[lane];
+                ASSERT_EQ(std::memcmp(&h.t, &alone.t, sizeof h.t), 0) << "seed " << seed << " round " << round << " lane " << lane;
+                ASSERT_EQ(h.instance, alone.instance);
+                ASSERT_EQ(h.prim, alone.prim);
+                ASSERT_EQ(h.face, alone.face);
+                ASSERT_EQ(std::memcmp(&h.uv, &alone.uv, sizeof h.uv), 0);
+                ASSERT_EQ(h.kind, alone.kind);
+                (h.instance == c.box_scene_root ? quad_hits : box_hits)++;
+            }
+        }
+    }
+    EXPECT_GT(quad_hits, 10000);  // every kind of hit is met often: the comparison is not vacuous
+    EXPECT_GT(box_hits, 5000);
+    EXPECT_GT(misses, 1000);
 }

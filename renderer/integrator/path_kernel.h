@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <type_traits>
 #include <utility>
 
@@ -56,8 +57,14 @@ struct BooksPath {
 
     template <class Intersect>
     GLINT_HOT_INLINE bool trace(const CompiledScene& scene, Intersect&& intersect, PathSampler& sampler) {
-        next_ray_key<K>(sampler, ray);
-        if (!intersect(ray, &hit)) {
+        begin_segment(sampler);
+        return end_segment(scene, intersect(ray, &hit));
+    }
+    /// trace() in two halves, for a caller that finds the hit itself (trace_stream_packet): before the
+    /// intersection, and after it with whether `hit` holds one.
+    GLINT_HOT_INLINE void begin_segment(PathSampler& sampler) { next_ray_key<K>(sampler, ray); }
+    GLINT_HOT_INLINE bool end_segment(const CompiledScene& scene, bool found) {
+        if (!found) {
             radiance += throughput * scene.eval_background(ray.direction);
             done = true;
             return false;
@@ -358,6 +365,59 @@ void trace_stream_of(const CompiledScene& scene, Intersect&& intersect, const Sa
         for (int i = 0; i < m; ++i) {
             out[first + i] = path[i].radiance;
             path[i].add_stats(max_depth, stats);
+        }
+    }
+}
+
+/// The books' paths of a stream's items in a scene that intersect_packet() serves (packet_ready()),
+/// simd_width of them at a time, one a lane of a packet: each segment finds all their hits in one query,
+/// then shades and scatters them one by one, and a finished path's lane takes the next item at once. Each
+/// path draws the numbers it would alone and meets the same hits, so out[] and the stats are bit for bit
+/// those of trace_stream_of. Precondition: max_depth > 0.
+template <uint32_t K>
+void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream, int64_t begin, int64_t end, int max_depth,
+                         PathStats* stats, Color* out) {
+    constexpr int W = simd_width;
+    const int n = static_cast<int>(end - begin);
+    TextureResources resources = scene.texture_resources();
+    int64_t p = begin / stream.count;
+    int sample = static_cast<int>(begin % stream.count);
+    int next = 0;
+    BooksPath<K> path[W];
+    PathSampler sampler[W];
+    int item[W];
+    RayPacket rays{};  // lanes without a path hold zeros: whatever they compute is never read
+    Hit hits[W];
+    auto start = [&](int lane) {
+        if (next == n) return false;
+        const SampleStream::Pixel& pixel = stream.pixels[p];
+        sampler[lane] = PathSampler(stream.sampler, stream.seed, pixel.index, stream.first + static_cast<uint64_t>(sample));
+        path[lane] = BooksPath<K>{};
+        path[lane].ray = camera_ray(*stream.camera, pixel.x, pixel.y, sampler[lane]);
+        item[lane] = next++;
+        if (++sample == stream.count) sample = 0, ++p;
+        return true;
+    };
+    int active = 0;
+    for (int lane = 0; lane < W; ++lane)
+        if (start(lane)) active |= 1 << lane;
+    while (active != 0) {
+        for (int m = active; m != 0; m &= m - 1) {
+            int lane = std::countr_zero(static_cast<unsigned>(m));
+            path[lane].begin_segment(sampler[lane]);
+            rays.set(lane, path[lane].ray);
+        }
+        int found = scene.intersect_packet(rays, hits);
+        for (int m = active; m != 0; m &= m - 1) {
+            int lane = std::countr_zero(static_cast<unsigned>(m));
+            BooksPath<K>& path_i = path[lane];
+            bool hit = (found >> lane) & 1;
+            if (hit) path_i.hit = hits[lane];
+            if (path_i.end_segment(scene, hit)) path_i.scatter(scene, resources, max_depth, sampler[lane]);
+            if (!path_i.done) continue;
+            out[item[lane]] = path_i.radiance;
+            path_i.add_stats(max_depth, stats);
+            if (!start(lane)) active &= ~(1 << lane);
         }
     }
 }

@@ -386,6 +386,34 @@ GLINT_INTERSECT_KERNEL(24) GLINT_INTERSECT_KERNEL(25) GLINT_INTERSECT_KERNEL(26)
 #undef GLINT_INTERSECT_KERNEL
 static_assert(kernel_feature::count == 32, "instantiate a kernel for every subset");
 
+int CompiledScene::intersect_packet(const RayPacket& rays, Hit* hits) const {
+    using F = WideF;
+    using V = V3<F>;
+    V o = V::load(rays.ox, rays.oy, rays.oz), d = V::load(rays.dx, rays.dy, rays.dz);
+    PacketHits nearest{F(infinity), F(-1.0f), F(0.0f), F(0.0f), F(0.0f)};
+    // The room's block first, then the boxes against what it left, as intersect_scene() tests them.
+    F parallel_bound = F(1e-24f) * dot(d, d);
+    for (int i = 0; i < packet_quad_count; ++i)
+        intersect_packet_quad(packet_quads[i], o, d, parallel_bound, static_cast<float>(i), nearest);
+    F room_t = nearest.t;
+    for (int b = 0; b < oriented_boxes.count; ++b)
+        intersect_packet_oriented_box(oriented_boxes, b, o, d, room_t, static_cast<float>(simd_width + b), nearest);
+    alignas(32) float t[simd_width], item[simd_width], a[simd_width], b[simd_width], face[simd_width];
+    nearest.t.store(t), nearest.item.store(item), nearest.a.store(a), nearest.b.store(b), nearest.face.store(face);
+    int found = 0;
+    for (int lane = 0; lane < simd_width; ++lane) {
+        int i = static_cast<int>(item[lane]);
+        if (i < 0) continue;
+        found |= 1 << lane;
+        if (i < simd_width)
+            hits[lane] = {t[lane], box_scene_root, packet_quads[i].prim, Vec2(a[lane], b[lane]), 0, SurfaceKind::planar};
+        else
+            hits[lane] = {t[lane], oriented_boxes.instance[i - simd_width], oriented_boxes.prim[i - simd_width], Vec2(0.0f),
+                          static_cast<uint8_t>(face[lane]), SurfaceKind::closed};
+    }
+    return found;
+}
+
 bool CompiledScene::intersect_planes(const Ray& ray, float t_min, float& t_max, Hit* hit) const {
     return glint::intersect_planes(planes, ray, t_min, t_max, hit);
 }
@@ -737,6 +765,23 @@ private:
             block.set(block.count++, inst.object_from_world, blas.boxes[blas.prims[0].index], i, 0);
         }
         m_out.oriented_boxes = block;
+        collect_packet_quads();
+    }
+
+    /// CompiledScene::packet_quads, for a box scene whose room is one block of axis-aligned quads.
+    void collect_packet_quads() {
+        const Blas& room = m_out.blases[m_out.instances[m_out.box_scene_root].blas];
+        if (!m_out.planes.empty()) return;
+        int count = 0;
+        if (room.bvh.root.kind == leaf_quads) {
+            const QuadBlock& block = room.quad_blocks[room.bvh.root.index];
+            if (!block.axis_aligned) return;
+            for (int lane = 0; lane < simd_width; ++lane)
+                if (block.prim[lane] != ~0u) m_out.packet_quads[count++] = PacketQuad::of(block, lane);
+        } else if (room.bvh.root.kind != wide_empty) {
+            return;
+        }
+        m_out.packet_quad_count = count;
     }
 
     bool fail(std::string message) {

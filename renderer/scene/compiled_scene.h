@@ -9,6 +9,7 @@
 #include "geometry/oriented_box_block.h"
 #include "geometry/plane.h"
 #include "geometry/quad_block.h"
+#include "geometry/ray_packet.h"
 #include "geometry/sphere_block.h"
 #include "light/lights.h"
 #include "material/material.h"
@@ -17,6 +18,7 @@
 #include "texture/texture.h"
 #include "util/result.h"
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -153,6 +155,12 @@ public:
     /// the instances, as the TLAS's would.
     OrientedBoxBlock oriented_boxes = OrientedBoxBlock::make_empty();
     uint32_t box_scene_root = 0;
+    /// When a box scene (oriented_boxes) has no planes and its identity instance's BLAS is one block of
+    /// axis-aligned quads (the Cornell box's room), so that every ray tests the same quads and boxes: those
+    /// quads, which intersect_packet() tests simd_width rays at a time; packet_quad_count is -1 otherwise.
+    std::array<PacketQuad, simd_width> packet_quads{};
+    int packet_quad_count = -1;
+    bool packet_ready() const { return packet_quad_count >= 0; }
     std::vector<PlanePrim> planes;
     std::vector<Texture> textures;
     std::vector<Image> images;
@@ -176,6 +184,10 @@ public:
     /// K (instantiated for every K below kernel_feature::count). intersect() is the generic one.
     template <uint32_t K>
     bool intersect_kernel(const Ray& ray, float t_min, float t_max, Hit* hit) const;
+    /// For a scene packet_ready(): the closest hits in (0, infinity) of the packet's rays, in hits[lane] for
+    /// each lane whose bit the result sets, bit for bit what intersect_kernel() finds for each ray alone
+    /// with every kernel that compiles in transforms (lanes without a hit leave hits[lane] as it was).
+    int intersect_packet(const RayPacket& rays, Hit* hits) const;
     /// Whether anything lies along the ray in (0, t_max): exactly whether intersect(ray, 0, t_max) finds a
     /// hit, media included (their decisions hash the ray's key), but stopping at the first one found.
     /// For shadow rays.
