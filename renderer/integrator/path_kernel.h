@@ -166,9 +166,16 @@ struct NeePath {
 
     template <class Intersect>
     GLINT_HOT_INLINE bool trace(const CompiledScene& scene, Intersect&& intersect, PathSampler& sampler) {
+        begin_segment(sampler);
+        return end_segment(scene, intersect(ray, &hit));
+    }
+    /// trace() in two halves, as BooksPath's.
+    GLINT_HOT_INLINE void begin_segment(PathSampler& sampler) {
         next_ray_key<K>(sampler, ray);
         ++rays;
-        if (!intersect(ray, &hit)) {
+    }
+    GLINT_HOT_INLINE bool end_segment(const CompiledScene& scene, bool found) {
+        if (!found) {
             radiance += throughput * scene.eval_background(ray.direction);
             done = true;
             return false;
@@ -369,12 +376,12 @@ void trace_stream_of(const CompiledScene& scene, Intersect&& intersect, const Sa
     }
 }
 
-/// The books' paths of a stream's items in a scene that intersect_packet() serves (packet_ready()),
+/// Paths of type Path (BooksPath, NeePath) for a stream's items in a scene that intersect_packet() serves (packet_ready()),
 /// simd_width of them at a time, one a lane of a packet: each segment finds all their hits in one query,
 /// then shades and scatters them one by one, and a finished path's lane takes the next item at once. Each
 /// path draws the numbers it would alone and meets the same hits, so out[] and the stats are bit for bit
 /// those of trace_stream_of. Precondition: max_depth > 0.
-template <uint32_t K>
+template <class Path>
 void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream, int64_t begin, int64_t end, int max_depth,
                          PathStats* stats, Color* out) {
     constexpr int W = simd_width;
@@ -383,7 +390,7 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
     int64_t p = begin / stream.count;
     int sample = static_cast<int>(begin % stream.count);
     int next = 0;
-    BooksPath<K> path[W];
+    Path path[W];
     PathSampler sampler[W];
     int item[W];
     RayPacket rays{};  // lanes without a path hold zeros: whatever they compute is never read
@@ -392,7 +399,7 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
         if (next == n) return false;
         const SampleStream::Pixel& pixel = stream.pixels[p];
         sampler[lane] = PathSampler(stream.sampler, stream.seed, pixel.index, stream.first + static_cast<uint64_t>(sample));
-        path[lane] = BooksPath<K>{};
+        path[lane] = Path{};
         path[lane].ray = camera_ray(*stream.camera, pixel.x, pixel.y, sampler[lane]);
         item[lane] = next++;
         if (++sample == stream.count) sample = 0, ++p;
@@ -410,7 +417,7 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
         int found = scene.intersect_packet(rays, hits);
         for (int m = active; m != 0; m &= m - 1) {
             int lane = std::countr_zero(static_cast<unsigned>(m));
-            BooksPath<K>& path_i = path[lane];
+            Path& path_i = path[lane];
             bool hit = (found >> lane) & 1;
             if (hit) path_i.hit = hits[lane];
             if (path_i.end_segment(scene, hit)) path_i.scatter(scene, resources, max_depth, sampler[lane]);
