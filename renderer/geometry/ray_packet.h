@@ -72,7 +72,6 @@ GLINT_HOT_INLINE void intersect_packet_quad(const PacketQuad& q, const V3<WideF>
     F th = num / denom;
     // th < hits.t stands for the block's th < t_max and its nearest-lane choice together.
     Mask ok = ~parallel & certain & (th > F(0.0f)) & (th < hits.t);
-    if (!ok.any()) return;
     F w(q.w);
     F a = w * (((oc[q.a_axis] + th * dc[q.a_axis]) - F(q.corner[q.a_axis])) * F(q.a_coef));
     F b = w * (F(q.b_coef) * ((oc[q.b_axis] + th * dc[q.b_axis]) - F(q.corner[q.b_axis])));

@@ -5,6 +5,7 @@
 #include "geometry/spawn.h"
 #include "integrator/path_tracer.h"
 #include "material/material.h"
+#include "math/wide_sampling.h"
 
 #include <algorithm>
 #include <array>
@@ -46,6 +47,12 @@ struct SelfHitTracker {
 /// time: trace() finds the segment's hit (or ends the path on the background), scatter() ends the path at a
 /// light or an absorption or turns it, until `done`. A path is at most max_depth segments. Kept as a state so
 /// that a thread can step several independent paths together (trace_stream_of).
+/// What a Lambertian scatter left to its caller keeps for the rest (BooksPath::scatter<true>).
+struct DeferredLambertian {
+    ShadingPoint sp;
+    Color albedo;
+};
+
 template <uint32_t K>
 struct BooksPath {
     Ray ray;
@@ -73,8 +80,14 @@ struct BooksPath {
         return true;
     }
 
-    GLINT_HOT_INLINE void scatter(const CompiledScene& scene, const TextureResources& resources, int max_depth,
-                                  PathSampler& sampler) {
+    /// Ends the path at a light or an absorption, or turns it. With `defer_lambertian`, at a Lambertian
+    /// surface it stops once it has drawn the direction's two numbers: it sets the lane's row of `lanes`,
+    /// keeps the shading point and the albedo in `deferred`, and returns true; the caller computes the
+    /// direction and origin (LambertianLanes::scatter_and_spawn) and calls finish_lambertian().
+    template <bool defer_lambertian = false>
+    GLINT_HOT_INLINE bool scatter(const CompiledScene& scene, const TextureResources& resources, int max_depth,
+                                  PathSampler& sampler, LambertianLanes* lanes = nullptr, int lane = 0,
+                                  DeferredLambertian* deferred = nullptr) {
         constexpr bool emission = (K & kernel_feature::emission) != 0;
         constexpr bool textures = (K & kernel_feature::textures) != 0;
         uint32_t material_index = 0;
@@ -95,22 +108,43 @@ struct BooksPath {
                 // to it), unless an overflowed throughput made the zero a NaN.
                 radiance += throughput * eval_emission(material, value, sp.front_face);
                 done = true;
-                return;
+                return false;
             }
         Scatter s;
         sampler.start_dimension(sample_dimension::at(depth, sample_dimension::scatter));
+        if constexpr (defer_lambertian)
+            if (material.type == MaterialType::lambertian) {
+                lanes->set(lane, sp.n, sp.p, sp.p_error, sampler.get2d());  // sample_scatter's draw
+                *deferred = {sp, value};
+                return true;
+            }
         if (!sample_scatter(material, value, ray.direction, sp, sampler, &s)) {
             done = true;
-            return;
+            return false;
         }
         throughput *= s.attenuation;
         if (throughput == Color(0.0f)) {
             done = true;
+            return false;
+        }
+        leave(scene, sp, s.direction, offset_ray_origin(sp.p, sp.p_error, sp.n, s.direction), max_depth);
+        return false;
+    }
+    /// The deferred Lambertian scatter finished with the lane's direction and origin.
+    GLINT_HOT_INLINE void finish_lambertian(const CompiledScene& scene, const DeferredLambertian& deferred, Vec3 direction,
+                                            Vec3 origin, int max_depth) {
+        throughput *= deferred.albedo;
+        if (throughput == Color(0.0f)) {
+            done = true;
             return;
         }
-        self_hits.on_leave(hit, scene.surface_kind(hit), sp, s.direction);
-        ray.origin = offset_ray_origin(sp.p, sp.p_error, sp.n, s.direction);
-        ray.direction = s.direction;
+        leave(scene, deferred.sp, direction, origin, max_depth);
+    }
+    /// The path goes on along `direction` from `origin`, the spawned point of `sp`.
+    GLINT_HOT_INLINE void leave(const CompiledScene& scene, const ShadingPoint& sp, Vec3 direction, Vec3 origin, int max_depth) {
+        self_hits.on_leave(hit, scene.surface_kind(hit), sp, direction);
+        ray.origin = origin;
+        ray.direction = direction;
         if (++depth >= max_depth) done = true;
     }
 
@@ -376,6 +410,12 @@ void trace_stream_of(const CompiledScene& scene, Intersect&& intersect, const Sa
     }
 }
 
+/// Whether Path can leave a Lambertian scatter's arithmetic to its caller (BooksPath::scatter<true>).
+template <class Path>
+inline constexpr bool defers_lambertian = false;
+template <uint32_t K>
+inline constexpr bool defers_lambertian<BooksPath<K>> = true;
+
 /// Paths of type Path (BooksPath, NeePath) for a stream's items in a scene that intersect_packet() serves (packet_ready()),
 /// simd_width of them at a time, one a lane of a packet: each segment finds all their hits in one query,
 /// then shades and scatters them one by one, and a finished path's lane takes the next item at once. Each
@@ -394,6 +434,8 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
     PathSampler sampler[W];
     int item[W];
     RayPacket rays{};  // lanes without a path hold zeros: whatever they compute is never read
+    LambertianLanes lanes{};
+    DeferredLambertian deferred[W];
     Hit hits[W];
     auto start = [&](int lane) {
         if (next == n) return false;
@@ -415,16 +457,39 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
             rays.set(lane, path[lane].ray);
         }
         int found = scene.intersect_packet(rays, hits);
+        // A finished path hands its lane to the next item.
+        auto finish = [&](int lane) {
+            out[item[lane]] = path[lane].radiance;
+            path[lane].add_stats(max_depth, stats);
+            if (!start(lane)) active &= ~(1 << lane);
+        };
+        int lambertian = 0;
         for (int m = active; m != 0; m &= m - 1) {
             int lane = std::countr_zero(static_cast<unsigned>(m));
             Path& path_i = path[lane];
             bool hit = (found >> lane) & 1;
             if (hit) path_i.hit = hits[lane];
-            if (path_i.end_segment(scene, hit)) path_i.scatter(scene, resources, max_depth, sampler[lane]);
-            if (!path_i.done) continue;
-            out[item[lane]] = path_i.radiance;
-            path_i.add_stats(max_depth, stats);
-            if (!start(lane)) active &= ~(1 << lane);
+            if (path_i.end_segment(scene, hit)) {
+                if constexpr (defers_lambertian<Path>) {
+                    if (path_i.template scatter<true>(scene, resources, max_depth, sampler[lane], &lanes, lane, &deferred[lane])) {
+                        lambertian |= 1 << lane;
+                        continue;
+                    }
+                } else {
+                    path_i.scatter(scene, resources, max_depth, sampler[lane]);
+                }
+            }
+            if (path_i.done) finish(lane);
+        }
+        if constexpr (defers_lambertian<Path>) {
+            if (lambertian == 0) continue;
+            // The Lambertian lanes' directions and origins, a register at a time.
+            lanes.scatter_and_spawn();
+            for (int m = lambertian; m != 0; m &= m - 1) {
+                int lane = std::countr_zero(static_cast<unsigned>(m));
+                path[lane].finish_lambertian(scene, deferred[lane], lanes.direction(lane), lanes.origin(lane), max_depth);
+                if (path[lane].done) finish(lane);
+            }
         }
     }
 }

@@ -40,6 +40,7 @@ struct F4 {
     F4() = default;
     F4(__m128 x) : v(x) {}
     explicit F4(float x) : v(_mm_set1_ps(x)) {}
+    static F4 int_splat(int32_t x) { return _mm_castsi128_ps(_mm_set1_epi32(x)); }  ///< x's bits in every lane
     static F4 load(const float* p) { return _mm_load_ps(p); }  ///< p 16-byte aligned
     void store(float* p) const { _mm_store_ps(p, v); }  ///< p 16-byte aligned
 
@@ -83,6 +84,15 @@ inline Mask4 sign_mask(F4 a) { return _mm_castsi128_ps(_mm_srai_epi32(_mm_castps
 inline F4 max_or_second(F4 a, F4 b) { return _mm_max_ps(a.v, b.v); }
 /// min(a, b) that returns b when either is NaN: minps, the scalar `a < b ? a : b`.
 inline F4 min_or_second(F4 a, F4 b) { return _mm_min_ps(a.v, b.v); }
+/// Integer work on the lanes' bits, for warps that build floats in bits: the lanes truncated to int32
+/// (cvttps2dq, as static_cast<int> compiles), and 32-bit integer and, xor, add and left shift of bit patterns.
+inline F4 truncate_to_int(F4 a) { return _mm_castsi128_ps(_mm_cvttps_epi32(a.v)); }
+inline F4 bits_and(F4 a, F4 b) { return _mm_and_ps(a.v, b.v); }
+inline F4 bits_xor(F4 a, F4 b) { return _mm_xor_ps(a.v, b.v); }
+inline F4 int_add(F4 a, F4 b) { return _mm_castsi128_ps(_mm_add_epi32(_mm_castps_si128(a.v), _mm_castps_si128(b.v))); }
+inline Mask4 int_equal(F4 a, F4 b) { return _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_castps_si128(a.v), _mm_castps_si128(b.v))); }
+template <int n>
+inline F4 int_shift_left(F4 a) { return _mm_castsi128_ps(_mm_slli_epi32(_mm_castps_si128(a.v), n)); }
 
 #ifdef __AVX2__
 struct Mask8 {
@@ -104,6 +114,7 @@ struct F8 {
     F8() = default;
     F8(__m256 x) : v(x) {}
     explicit F8(float x) : v(_mm256_set1_ps(x)) {}
+    static F8 int_splat(int32_t x) { return _mm256_castsi256_ps(_mm256_set1_epi32(x)); }
     static F8 load(const float* p) { return _mm256_load_ps(p); }  ///< p 32-byte aligned
     void store(float* p) const { _mm256_store_ps(p, v); }  ///< p 32-byte aligned
 
@@ -134,6 +145,13 @@ inline F8 copysign(F8 magnitude, F8 sign) {
 inline Mask8 sign_mask(F8 a) { return _mm256_castsi256_ps(_mm256_srai_epi32(_mm256_castps_si256(a.v), 31)); }
 inline F8 max_or_second(F8 a, F8 b) { return _mm256_max_ps(a.v, b.v); }
 inline F8 min_or_second(F8 a, F8 b) { return _mm256_min_ps(a.v, b.v); }
+inline F8 truncate_to_int(F8 a) { return _mm256_castsi256_ps(_mm256_cvttps_epi32(a.v)); }
+inline F8 bits_and(F8 a, F8 b) { return _mm256_and_ps(a.v, b.v); }
+inline F8 bits_xor(F8 a, F8 b) { return _mm256_xor_ps(a.v, b.v); }
+inline F8 int_add(F8 a, F8 b) { return _mm256_castsi256_ps(_mm256_add_epi32(_mm256_castps_si256(a.v), _mm256_castps_si256(b.v))); }
+inline Mask8 int_equal(F8 a, F8 b) { return _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_castps_si256(a.v), _mm256_castps_si256(b.v))); }
+template <int n>
+inline F8 int_shift_left(F8 a) { return _mm256_castsi256_ps(_mm256_slli_epi32(_mm256_castps_si256(a.v), n)); }
 #endif
 
 /// The widest register this build has: F8 with AVX2, else F4 (GLINT_FORCE_BVH4 keeps F4 on AVX2, to measure

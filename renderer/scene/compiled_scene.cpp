@@ -400,11 +400,10 @@ int CompiledScene::intersect_packet(const RayPacket& rays, Hit* hits) const {
         intersect_packet_oriented_box(oriented_boxes, b, o, d, room_t, static_cast<float>(simd_width + b), nearest);
     alignas(32) float t[simd_width], item[simd_width], a[simd_width], b[simd_width], face[simd_width];
     nearest.t.store(t), nearest.item.store(item), nearest.a.store(a), nearest.b.store(b), nearest.face.store(face);
-    int found = 0;
-    for (int lane = 0; lane < simd_width; ++lane) {
-        int i = static_cast<int>(item[lane]);
-        if (i < 0) continue;
-        found |= 1 << lane;
+    const int found = (nearest.item >= F(0.0f)).bits();
+    for (int m = found; m != 0; m &= m - 1) {
+        const int lane = std::countr_zero(static_cast<unsigned>(m));
+        const int i = static_cast<int>(item[lane]);
         if (i < simd_width)
             hits[lane] = {t[lane], box_scene_root, packet_quads[i].prim, Vec2(a[lane], b[lane]), 0, SurfaceKind::planar};
         else

@@ -1,0 +1,98 @@
+#pragma once
+// The books' Lambertian scatter and the spawn of the ray it turns into, a register of paths at a time:
+// each lane computes what sample_uniform_sphere(), safe_normalize() and offset_ray_origin() compute for
+// one path, the same operations in the same order (-ffp-contract=off), so the same bits.
+
+#include "math/float_error.h"
+#include "math/sampling.h"
+#include "math/simd.h"
+
+namespace glint {
+
+/// cos_sin_turn() per lane: (cos, sin) of 2 pi u.
+template <class F>
+GLINT_HOT_INLINE void cos_sin_turn_wide(F u, F& cos_out, F& sin_out) {
+    F quarters = F(4.0f) * u;
+    F q = (quarters + F(0x1p23f)) - F(0x1p23f);
+    F x = (quarters - q) * F(pi / 2.0f);
+    F y = x * x;  // cos_sin_small
+    F s = x + x * y * (F(-0.16666654609549894f) + y * (F(0.008332160761922438f) + y * F(-0.00019515283199114043f)));
+    F c = F(1.0f) + y * (F(-0.499999997251234f) +
+                         y * (F(0.04166662332561918f) + y * (F(-0.001388676382632705f) + y * F(2.4390453190232325e-05f))));
+    F k = bits_and(truncate_to_int(q), F::int_splat(3));
+    typename F::Mask odd = int_equal(bits_and(k, F::int_splat(1)), F::int_splat(1));
+    F cx = select(odd, s, c), sy = select(odd, c, s);
+    cos_out = bits_xor(cx, int_shift_left<30>(bits_and(int_add(k, F::int_splat(1)), F::int_splat(2))));
+    sin_out = bits_xor(sy, int_shift_left<30>(bits_and(k, F::int_splat(2))));
+}
+
+/// next_float_up() and next_float_down() per lane.
+template <class F>
+GLINT_HOT_INLINE F next_float_up_wide(F v) {
+    F zero(0.0f);
+    F w = select(v == zero, zero, v);
+    F stepped = int_add(w, select(w >= zero, F::int_splat(1), F::int_splat(-1)));
+    return select(v == F(infinity), v, stepped);
+}
+template <class F>
+GLINT_HOT_INLINE F next_float_down_wide(F v) {
+    F zero(0.0f);
+    F w = select(v == zero, F(-0.0f), v);
+    F stepped = int_add(w, select(w > zero, F::int_splat(-1), F::int_splat(1)));
+    return select(v == F(-infinity), v, stepped);
+}
+
+/// Paths at Lambertian surfaces, structure of arrays: per lane the unit normal facing the incoming ray, the
+/// point and its error bound, and the two numbers drawn for the direction (PathSampler::get2d).
+struct alignas(32) LambertianLanes {
+    float nx[simd_width], ny[simd_width], nz[simd_width];
+    float px[simd_width], py[simd_width], pz[simd_width];
+    float ex[simd_width], ey[simd_width], ez[simd_width];
+    float ux[simd_width], uy[simd_width];
+    /// What each lane turns into: the new ray's unit direction and its origin.
+    float dx[simd_width], dy[simd_width], dz[simd_width];
+    float ox[simd_width], oy[simd_width], oz[simd_width];
+
+    void set(int lane, Vec3 n, Vec3 p, Vec3 error, Vec2 u) {
+        nx[lane] = n.x, ny[lane] = n.y, nz[lane] = n.z;
+        px[lane] = p.x, py[lane] = p.y, pz[lane] = p.z;
+        ex[lane] = error.x, ey[lane] = error.y, ez[lane] = error.z;
+        ux[lane] = u.x, uy[lane] = u.y;
+    }
+    Vec3 direction(int lane) const { return Vec3(dx[lane], dy[lane], dz[lane]); }
+    Vec3 origin(int lane) const { return Vec3(ox[lane], oy[lane], oz[lane]); }
+
+    /// For every lane: the direction safe_normalize(n + sample_uniform_sphere(u), n), as the Lambertian case of
+    /// sample_scatter() draws it, and offset_ray_origin(p, error, n, direction).
+    GLINT_HOT_INLINE void scatter_and_spawn() {
+        using F = WideF;
+        using V = V3<F>;
+        V n = V::load(nx, ny, nz);
+        F u0 = F::load(ux), u1 = F::load(uy);
+        // sample_uniform_sphere
+        F z = F(1.0f) - F(2.0f) * u0;
+        F r = sqrt(max_or_second(F(1.0f) - z * z, F(0.0f)));  // std::max(0, x): x when x > 0, else 0
+        F c, s;
+        cos_sin_turn_wide(u1, c, s);
+        V d = n + V{r * c, r * s, z};
+        // safe_normalize(d, n)
+        F l2 = dot(d, d);
+        typename F::Mask ok = l2 > F(1e-30f);
+        F length = sqrt(l2);
+        V dir{select(ok, d.x / length, n.x), select(ok, d.y / length, n.y), select(ok, d.z / length, n.z)};
+        dir.x.store(dx), dir.y.store(dy), dir.z.store(dz);
+        // offset_ray_origin(p, error, n, dir)
+        F along = dot(abs(n), V::load(ex, ey, ez));
+        V offset = along * n;
+        typename F::Mask inward = dot(dir, n) < F(0.0f);
+        offset = V{select(inward, -offset.x, offset.x), select(inward, -offset.y, offset.y), select(inward, -offset.z, offset.z)};
+        V po = V::load(px, py, pz) + offset;
+        auto away = [](F p, F off) {
+            F zero(0.0f);
+            return select(off > zero, next_float_up_wide(p), select(off < zero, next_float_down_wide(p), p));
+        };
+        away(po.x, offset.x).store(ox), away(po.y, offset.y).store(oy), away(po.z, offset.z).store(oz);
+    }
+};
+
+}  // namespace glint
