@@ -3,6 +3,11 @@
 #include "math/rng.h"
 #include "math/sampling.h"
 #include "math/transform.h"
+#include "geometry/spawn.h"
+#include "math/wide_sampling.h"
+
+#include <cstring>
+#include <limits>
 
 #include <gtest/gtest.h>
 
@@ -137,4 +142,70 @@ TEST(Math, CosSinOfATurnFractionIsWithinAnUlpOfDouble) {
         ASSERT_NEAR(cs.x, std::cos(static_cast<double>(x)), 1.2e-7) << x;
         ASSERT_NEAR(cs.y, std::sin(static_cast<double>(x)), 1.2e-7) << x;
     }
+}
+
+namespace {
+bool same_bits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool same_bits(Vec3 a, Vec3 b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+}  // namespace
+
+// The wide forms of next_float_up / next_float_down step every value as the scalar ones do: zeros of both
+// signs, infinities, NaNs, subnormals and the largest floats.
+TEST(WideSampling, NextFloatStepsAsTheScalarOnes) {
+    const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+    const float big = std::numeric_limits<float>::max(), tiny = std::numeric_limits<float>::denorm_min();
+    std::vector<float> values = {0.0f, -0.0f, inf, -inf, nan, -nan, big, -big, tiny, -tiny, 1.0f, -1.0f, 0x1p-126f, 3.5e7f};
+    Rng rng(3, 4);
+    while (values.size() % simd_width != 0 || values.size() < 64) values.push_back((rng.next_float() - 0.5f) * 1e6f);
+    for (size_t first = 0; first < values.size(); first += simd_width) {
+        alignas(32) float up[simd_width], down[simd_width];
+        WideF v = WideF::load(&values[first]);
+        next_float_up_wide(v).store(up);
+        next_float_down_wide(v).store(down);
+        for (int i = 0; i < simd_width; ++i) {
+            EXPECT_TRUE(same_bits(up[i], next_float_up(values[first + i]))) << values[first + i];
+            EXPECT_TRUE(same_bits(down[i], next_float_down(values[first + i]))) << values[first + i];
+        }
+    }
+}
+
+// LambertianLanes computes, per lane, the Lambertian direction safe_normalize(n + sample_uniform_sphere(u), n)
+// and offset_ray_origin() bit for bit, with the quarter turns of u.y, the poles of u.x (where n + the sample
+// can vanish and the normal stands in), normals along the axes and error bounds of zero.
+TEST(WideSampling, LambertianLanesScatterAndSpawnAsTheScalarCode) {
+    Rng rng(11, 2);
+    int fallbacks = 0;
+    for (int round = 0; round < 2000; ++round) {
+        LambertianLanes lanes{};
+        Vec3 n[simd_width], p[simd_width], e[simd_width];
+        Vec2 u[simd_width];
+        for (int lane = 0; lane < simd_width; ++lane) {
+            int kind = (round * simd_width + lane) % 5;
+            n[lane] = sample_uniform_sphere(Vec2(rng.next_float(), rng.next_float()));
+            if (kind == 1 || kind == 2) {  // an axis, with signed zeros elsewhere
+                n[lane] = Vec3(0.0f);
+                n[lane][rng.next_u32() % 3] = rng.next_float() < 0.5f ? -1.0f : 1.0f;
+                if (kind == 2) n[lane] = -n[lane];
+            }
+            u[lane] = Vec2(rng.next_float(), rng.next_float());
+            if (kind == 3) u[lane].y = static_cast<float>(rng.next_u32() % 9) / 8.0f;  // quarter and eighth turns
+            if (kind == 4) {  // the sample opposite the normal: n + s vanishes
+                n[lane] = Vec3(0.0f, 0.0f, 1.0f);
+                u[lane].x = rng.next_float() < 0.5f ? 1.0f : 1.0f - 0x1p-24f;
+            }
+            p[lane] = Vec3((rng.next_float() - 0.5f) * 1e4f, (rng.next_float() - 0.5f) * 1e-3f, round % 7 == 0 ? -0.0f : 3.0f);
+            e[lane] = round % 3 == 0 ? Vec3(0.0f) : Vec3(rng.next_float(), rng.next_float(), rng.next_float()) * 1e-4f;
+            lanes.set(lane, n[lane], p[lane], e[lane], u[lane]);
+        }
+        lanes.scatter_and_spawn();
+        for (int lane = 0; lane < simd_width; ++lane) {
+            Vec3 d = n[lane] + sample_uniform_sphere(u[lane]);
+            Vec3 direction = safe_normalize(d, n[lane]);
+            fallbacks += length_squared(d) <= 1e-30f;
+            ASSERT_TRUE(same_bits(lanes.direction(lane), direction)) << "round " << round << " lane " << lane;
+            ASSERT_TRUE(same_bits(lanes.origin(lane), offset_ray_origin(p[lane], e[lane], n[lane], direction)))
+                << "round " << round << " lane " << lane;
+        }
+    }
+    EXPECT_GT(fallbacks, 10);  // the fallback was met
 }
