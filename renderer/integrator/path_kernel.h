@@ -91,7 +91,9 @@ struct BooksPath {
         constexpr bool emission = (K & kernel_feature::emission) != 0;
         constexpr bool textures = (K & kernel_feature::textures) != 0;
         uint32_t material_index = 0;
-        ShadingPoint sp = scene.shading_point_kernel<K>(ray, hit, &material_index);
+        // Packets trace box scenes, whose hits are mostly on the room's walls.
+        ShadingPoint sp = defer_lambertian ? scene.shading_point_room<K>(ray, hit, &material_index)
+                                           : scene.shading_point_kernel<K>(ray, hit, &material_index);
         const Material& material = scene.materials[material_index];
         Color value(1.0f);
         if (material_uses_texture(material)) {

@@ -212,6 +212,29 @@ public:
     /// shading_point() compiled for the kernel_feature bits K (instantiated for every K, as intersect_kernel).
     template <uint32_t K>
     ShadingPoint shading_point_kernel(const Ray& ray, const Hit& hit, uint32_t* material) const;
+    /// shading_point_kernel() with the walls of rooms inline: a hit on an axis-aligned quad of an identity
+    /// instance (most hits of the Cornell box) is shaded here, the same computation as the general path's
+    /// (no inset: such a quad's points are exact on its plane's axis); any other calls the kernel.
+    template <uint32_t K>
+    GLINT_HOT_INLINE ShadingPoint shading_point_room(const Ray& ray, const Hit& hit, uint32_t* material) const {
+        if (hit.kind == SurfaceKind::planar && hit.instance != plane_hit) {
+            const InstancePrim& inst = instances[hit.instance];
+            const Blas& blas = blases[inst.blas];
+            const Primitive& prim = blas.prims[hit.prim];
+            const QuadPrim& q = blas.quads[prim.index];
+            if (inst.identity && q.axis_aligned) {
+                *material = prim.material;
+                ShadingPoint sp;
+                sp.p = quad_surface_point(q, hit.uv, &sp.p_error);
+                if constexpr ((K & kernel_feature::textures) != 0)
+                    sp.uv = Vec2(std::min(std::max(hit.uv.x, 0.0f), 1.0f), std::min(std::max(hit.uv.y, 0.0f), 1.0f));
+                sp.front_face = dot(ray.direction, q.normal) < 0.0f;
+                sp.n = sp.front_face ? q.normal : -q.normal;
+                return sp;
+            }
+        }
+        return shading_point_kernel<K>(ray, hit, material);
+    }
     /// Whether the hit is inside a medium rather than on a surface.
     bool is_medium_hit(const Hit& hit) const { return surface_kind(hit) == SurfaceKind::medium; }
     SurfaceKind surface_kind(const Hit& hit) const { return hit.kind; }
