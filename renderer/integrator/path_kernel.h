@@ -220,12 +220,15 @@ struct NeePath {
         return true;
     }
 
+    /// With `room`, shades with CompiledScene::shading_point_room (for packets, in box scenes).
+    template <bool room = false>
     GLINT_HOT_INLINE void scatter(const CompiledScene& scene, const TextureResources& resources, int max_depth,
                                   PathSampler& sampler) {
         constexpr bool textures = (K & kernel_feature::textures) != 0;
         const LightSet& lights = scene.lights;
         uint32_t material_index = 0;
-        ShadingPoint sp = scene.shading_point_kernel<K>(ray, hit, &material_index);
+        ShadingPoint sp = room ? scene.shading_point_room<K>(ray, hit, &material_index)
+                               : scene.shading_point_kernel<K>(ray, hit, &material_index);
         const Material& material = scene.materials[material_index];
         Color value = material_value<textures>(scene, resources, material, sp.uv, sp.p);
         if (material.type == MaterialType::diffuse_light) {
@@ -478,7 +481,7 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
                         continue;
                     }
                 } else {
-                    path_i.scatter(scene, resources, max_depth, sampler[lane]);
+                    path_i.template scatter<true>(scene, resources, max_depth, sampler[lane]);
                 }
             }
             if (path_i.done) finish(lane);
