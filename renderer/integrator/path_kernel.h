@@ -43,16 +43,16 @@ struct SelfHitTracker {
     }
 };
 
-/// One path of the books' estimator compiled for the kernel_feature bits K, as a state advanced a segment at a
-/// time: trace() finds the segment's hit (or ends the path on the background), scatter() ends the path at a
-/// light or an absorption or turns it, until `done`. A path is at most max_depth segments. Kept as a state so
-/// that a thread can step several independent paths together (trace_stream_of).
 /// What a Lambertian scatter left to its caller keeps for the rest (BooksPath::scatter<true>).
 struct DeferredLambertian {
     ShadingPoint sp;
     Color albedo;
 };
 
+/// One path of the books' estimator compiled for the kernel_feature bits K, as a state advanced a segment at a
+/// time: trace() finds the segment's hit (or ends the path on the background), scatter() ends the path at a
+/// light or an absorption or turns it, until `done`. A path is at most max_depth segments. Kept as a state so
+/// that a thread can step several independent paths together (trace_stream_of).
 template <uint32_t K>
 struct BooksPath {
     Ray ray;
@@ -80,20 +80,20 @@ struct BooksPath {
         return true;
     }
 
-    /// Ends the path at a light or an absorption, or turns it. With `defer_lambertian`, at a Lambertian
-    /// surface it stops once it has drawn the direction's two numbers: it sets the lane's row of `lanes`,
-    /// keeps the shading point and the albedo in `deferred`, and returns true; the caller computes the
-    /// direction and origin (LambertianLanes::scatter_and_spawn) and calls finish_lambertian().
-    template <bool defer_lambertian = false>
+    /// Ends the path at a light or an absorption, or turns it. With `packet` (trace_stream_packet, in a box
+    /// scene), it shades through shading_point_room, and at a Lambertian surface it stops once it has drawn
+    /// the direction's two numbers: it sets the lane's row of `lanes`, keeps the shading point and the
+    /// albedo in `deferred`, and returns true; the caller computes the direction and origin
+    /// (LambertianLanes::scatter_and_spawn) and calls finish_lambertian().
+    template <bool packet = false>
     GLINT_HOT_INLINE bool scatter(const CompiledScene& scene, const TextureResources& resources, int max_depth,
                                   PathSampler& sampler, LambertianLanes* lanes = nullptr, int lane = 0,
                                   DeferredLambertian* deferred = nullptr) {
         constexpr bool emission = (K & kernel_feature::emission) != 0;
         constexpr bool textures = (K & kernel_feature::textures) != 0;
         uint32_t material_index = 0;
-        // Packets trace box scenes, whose hits are mostly on the room's walls.
-        ShadingPoint sp = defer_lambertian ? scene.shading_point_room<K>(ray, hit, &material_index)
-                                           : scene.shading_point_kernel<K>(ray, hit, &material_index);
+        ShadingPoint sp = packet ? scene.shading_point_room<K>(ray, hit, &material_index)
+                                 : scene.shading_point_kernel<K>(ray, hit, &material_index);
         const Material& material = scene.materials[material_index];
         Color value(1.0f);
         if (material_uses_texture(material)) {
@@ -114,7 +114,7 @@ struct BooksPath {
             }
         Scatter s;
         sampler.start_dimension(sample_dimension::at(depth, sample_dimension::scatter));
-        if constexpr (defer_lambertian)
+        if constexpr (packet)
             if (material.type == MaterialType::lambertian) {
                 lanes->set(lane, sp.n, sp.p, sp.p_error, sampler.get2d());  // sample_scatter's draw
                 *deferred = {sp, value};
@@ -220,15 +220,15 @@ struct NeePath {
         return true;
     }
 
-    /// With `room`, shades with CompiledScene::shading_point_room (for packets, in box scenes).
-    template <bool room = false>
+    /// With `packet` (trace_stream_packet, in a box scene), shades through CompiledScene::shading_point_room.
+    template <bool packet = false>
     GLINT_HOT_INLINE void scatter(const CompiledScene& scene, const TextureResources& resources, int max_depth,
                                   PathSampler& sampler) {
         constexpr bool textures = (K & kernel_feature::textures) != 0;
         const LightSet& lights = scene.lights;
         uint32_t material_index = 0;
-        ShadingPoint sp = room ? scene.shading_point_room<K>(ray, hit, &material_index)
-                               : scene.shading_point_kernel<K>(ray, hit, &material_index);
+        ShadingPoint sp = packet ? scene.shading_point_room<K>(ray, hit, &material_index)
+                                 : scene.shading_point_kernel<K>(ray, hit, &material_index);
         const Material& material = scene.materials[material_index];
         Color value = material_value<textures>(scene, resources, material, sp.uv, sp.p);
         if (material.type == MaterialType::diffuse_light) {
@@ -423,7 +423,8 @@ inline constexpr bool defers_lambertian<BooksPath<K>> = true;
 
 /// Paths of type Path (BooksPath, NeePath) for a stream's items in a scene that intersect_packet() serves (packet_ready()),
 /// simd_width of them at a time, one a lane of a packet: each segment finds all their hits in one query,
-/// then shades and scatters them one by one, and a finished path's lane takes the next item at once. Each
+/// then shades and scatters them one by one (the books' Lambertian directions and spawns together, in
+/// LambertianLanes), and a finished path's lane takes the next item at once. Each
 /// path draws the numbers it would alone and meets the same hits, so out[] and the stats are bit for bit
 /// those of trace_stream_of. Precondition: max_depth > 0.
 template <class Path>
