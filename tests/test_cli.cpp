@@ -369,7 +369,9 @@ GlintRun run_limited(const std::string& args) {
     return run_glint(args, address_space_limits_work ? "ulimit -v 6291456; timeout 60" : "timeout 60");
 }
 
-void expect_refused(const std::string& args, const std::string& needle) {
+/// `from_description`: refused before anything large is built, so within 30 s on any machine; a scene that
+/// ends when memory runs out is bounded by run_limited's timeout alone (its status would then be 124).
+void expect_refused(const std::string& args, const std::string& needle, bool from_description = true) {
     auto start = std::chrono::steady_clock::now();
     GlintRun r = run_limited(args);
     double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -377,7 +379,7 @@ void expect_refused(const std::string& args, const std::string& needle) {
     EXPECT_EQ(line_count(r.err), 1) << r.err;
     EXPECT_NE(r.err.find(needle), std::string::npos) << "stderr: " << r.err;
     EXPECT_EQ(r.err.find("terminate"), std::string::npos) << r.err;
-    EXPECT_LT(seconds, 30.0) << args;  // refused from the description, not after trying
+    if (from_description) EXPECT_LT(seconds, 30.0) << args;  // refused from the description, not after trying
 }
 
 }  // namespace
@@ -394,7 +396,8 @@ TEST(Limits, ScenesThatExpandBeyondTheLimitsAreRefusedInOneLineUnderASixGigabyte
                    "group 'g10' expands to 1,024 instances; at most 1,000 are allowed");
     // With the limit raised, the same file ends in the same way once memory runs out: one line, not a crash.
     if (address_space_limits_work)
-        expect_refused("render --scene " + bomb + " --width 16 --spp 1 --max-instances 100000000 --out " + out, "out of memory");
+        expect_refused("render --scene " + bomb + " --width 16 --spp 1 --max-instances 100000000 --out " + out, "out of memory",
+                       false);
     EXPECT_FALSE(exists(out));
 
     std::string cycle = temp_path("cycle.json");
