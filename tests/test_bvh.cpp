@@ -427,7 +427,9 @@ TEST(OrientedBoxes, SameHitsAsTheTlasOverTheSameInstancesBitForBit) {
 // primitive, face and quad coordinates alike, at the edges where the room's quads and the boxes' faces meet
 // as elsewhere, and for directions with zero components.
 TEST(RayPackets, SameHitsAsOneRayAtATimeBitForBit) {
-    EXPECT_TRUE(compile_ok(*make_builtin_scene("cornell-box")).packet_ready());
+    // The Cornell box's room is 6 quads: one leaf block where a register holds 8 (AVX2), a BVH of two in
+    // SSE-only builds, which trace it one ray at a time.
+    EXPECT_EQ(compile_ok(*make_builtin_scene("cornell-box")).packet_ready(), simd_width >= 6);
     EXPECT_FALSE(compile_ok(*make_builtin_scene("cornell-smoke")).packet_ready());  // media boxes
     EXPECT_FALSE(compile_ok(*make_builtin_scene("cover")).packet_ready());
     EXPECT_FALSE(compile_ok(room_with_rotated_boxes(1, 2)).packet_ready());  // a sphere in the room
@@ -435,12 +437,13 @@ TEST(RayPackets, SameHitsAsOneRayAtATimeBitForBit) {
     for (uint64_t seed = 0; seed <= 4; ++seed) {
         CompiledScene c = seed == 0 ? compile_ok(*make_builtin_scene("cornell-box"))
                                     : compile_ok(room_with_rotated_boxes(seed, 1 + static_cast<int>(seed) % simd_width, false));
+        if (seed == 0 && simd_width < 6) continue;
         ASSERT_TRUE(c.packet_ready()) << "seed " << seed;
         ASSERT_GT(c.packet_quad_count, 0);
         Aabb bounds = c.tlas.bounds;
         Vec3 size = bounds.upper - bounds.lower;
         Rng rng(seed, 23);
-        for (int round = 0; round < 1000; ++round) {
+        for (int round = 0; round < 8000 / simd_width; ++round) {  // 8000 rays a scene, whatever the width
             RayPacket packet;
             Ray rays[simd_width];
             for (int lane = 0; lane < simd_width; ++lane) {
