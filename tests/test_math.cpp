@@ -6,6 +6,7 @@
 #include "geometry/spawn.h"
 #include "math/wide_sampling.h"
 
+#include <algorithm>
 #include <cstring>
 #include <limits>
 
@@ -158,8 +159,10 @@ TEST(WideSampling, NextFloatStepsAsTheScalarOnes) {
     Rng rng(3, 4);
     while (values.size() % simd_width != 0 || values.size() < 64) values.push_back((rng.next_float() - 0.5f) * 1e6f);
     for (size_t first = 0; first < values.size(); first += simd_width) {
-        alignas(32) float up[simd_width], down[simd_width];
-        WideF v = WideF::load(&values[first]);
+        // a vector's storage is only 16-byte aligned; F8::load needs 32
+        alignas(32) float in[simd_width], up[simd_width], down[simd_width];
+        std::copy_n(&values[first], simd_width, in);
+        WideF v = WideF::load(in);
         next_float_up_wide(v).store(up);
         next_float_down_wide(v).store(down);
         for (int i = 0; i < simd_width; ++i) {
