@@ -379,7 +379,9 @@ void expect_refused(const std::string& args, const std::string& needle, bool fro
     EXPECT_EQ(line_count(r.err), 1) << r.err;
     EXPECT_NE(r.err.find(needle), std::string::npos) << "stderr: " << r.err;
     EXPECT_EQ(r.err.find("terminate"), std::string::npos) << r.err;
-    if (from_description) EXPECT_LT(seconds, 30.0) << args;  // refused from the description, not after trying
+    if (from_description) {
+        EXPECT_LT(seconds, 30.0) << args;  // refused from the description, not after trying
+    }
 }
 
 }  // namespace

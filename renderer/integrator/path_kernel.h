@@ -3,6 +3,7 @@
 // Include only where kernels are instantiated (integrator/path_tracer.cpp, accel/embree_scene.cpp).
 
 #include "geometry/spawn.h"
+#include "integrator/camera_lanes.h"
 #include "integrator/path_tracer.h"
 #include "material/material.h"
 #include "math/wide_sampling.h"
@@ -372,19 +373,13 @@ void trace_stream_of(const CompiledScene& scene, Intersect&& intersect, const Sa
     static_assert(N == 2, "the loop below steps a pair");
     const int n = static_cast<int>(end - begin);
     TextureResources resources = scene.texture_resources();
-    int64_t p = begin / stream.count;
-    int sample = static_cast<int>(begin % stream.count);
-    // The camera rays of the next group are made before the current group is traced, so that their chains
-    // (the generator's steps, the lens warp, a normalisation) overlap its first segments.
+    CameraRayQueue camera(stream, begin, end);
+    // The camera rays of the next group are taken before the current group is traced, so that their
+    // copies overlap its first segments.
     PathSampler next_sampler[N];
     Ray next_ray[N];
     auto prepare = [&](int first) {
-        for (int i = 0; i < std::min(N, n - first); ++i) {
-            const SampleStream::Pixel& pixel = stream.pixels[p];
-            next_sampler[i] = PathSampler(stream.sampler, stream.seed, pixel.index, stream.first + static_cast<uint64_t>(sample));
-            next_ray[i] = camera_ray(*stream.camera, pixel.x, pixel.y, next_sampler[i]);
-            if (++sample == stream.count) sample = 0, ++p;
-        }
+        for (int i = 0; i < std::min(N, n - first); ++i) camera.next(&next_ray[i], &next_sampler[i]);
     };
     prepare(0);
     for (int first = 0; first < n; first += N) {
@@ -433,8 +428,7 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
     constexpr int W = simd_width;
     const int n = static_cast<int>(end - begin);
     TextureResources resources = scene.texture_resources();
-    int64_t p = begin / stream.count;
-    int sample = static_cast<int>(begin % stream.count);
+    CameraRayQueue camera(stream, begin, end);
     int next = 0;
     Path path[W];
     PathSampler sampler[W];
@@ -445,12 +439,9 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
     Hit hits[W];
     auto start = [&](int lane) {
         if (next == n) return false;
-        const SampleStream::Pixel& pixel = stream.pixels[p];
-        sampler[lane] = PathSampler(stream.sampler, stream.seed, pixel.index, stream.first + static_cast<uint64_t>(sample));
         path[lane] = Path{};
-        path[lane].ray = camera_ray(*stream.camera, pixel.x, pixel.y, sampler[lane]);
+        camera.next(&path[lane].ray, &sampler[lane]);
         item[lane] = next++;
-        if (++sample == stream.count) sample = 0, ++p;
         return true;
     };
     int active = 0;

@@ -32,6 +32,15 @@ public:
         m_state += seed;
         next_u32();
     }
+    /// The generator whose next step is from `state` with increment `inc` (odd): the state and increment
+    /// of a generator that is advanced elsewhere (the camera lanes step eight at a time).
+    static Rng from_state(uint64_t state, uint64_t inc) {
+        Rng r;
+        r.m_state = state;
+        r.m_inc = inc;
+        return r;
+    }
+    static constexpr uint64_t multiplier = 6364136223846793005ull;
     uint32_t next_u32() {
         uint64_t old = m_state;
         advance();
@@ -42,7 +51,7 @@ public:
     /// Uniform in [0, 1).
     float next_float() { return unit_float(next_u32()); }
     /// Moves on by one number without computing it: what next_u32() does to the state.
-    void advance() { m_state = m_state * 6364136223846793005ull + m_inc; }
+    void advance() { m_state = m_state * multiplier + m_inc; }
 
 private:
     uint64_t m_state = 0x853c49e6748fea9bull;
@@ -50,8 +59,9 @@ private:
 };
 
 /// The generator for one pixel sample: a function of (seed, pixel index, sample index) only.
+inline constexpr uint64_t sample_stream_multiplier = 0x632be59bd9b4e019ull;
 inline Rng make_sample_rng(uint64_t seed, uint64_t pixel, uint64_t sample) {
-    return Rng(mix64(seed ^ mix64(pixel)), mix64(sample + 0x632be59bd9b4e019ull * (pixel + 1)));
+    return Rng(mix64(seed ^ mix64(pixel)), mix64(sample + sample_stream_multiplier * (pixel + 1)));
 }
 
 }  // namespace glint

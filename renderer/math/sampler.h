@@ -35,6 +35,16 @@ public:
         if (kind == SamplerKind::sobol) m_sobol = SobolPixel(seed, pixel, static_cast<uint32_t>(sample));
     }
 
+    /// The independent sampler drawing from `rng`, at the film dimension: what the constructor and the
+    /// camera's draws leave, for samples whose camera rays are made a register at a time (CameraRayQueue).
+    static PathSampler independent(const Rng& rng) {
+        PathSampler s;
+        s.m_rng = rng;
+        s.m_kind = SamplerKind::random;
+        s.m_dimension = 0;  // sample_dimension::film, which camera_ray() starts and its independent draws keep
+        return s;
+    }
+
     SamplerKind kind() const { return m_kind; }
 
     /// Moves to dimension `d`: the next draw is that dimension's (the low-discrepancy sampler gives each

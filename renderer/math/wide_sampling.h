@@ -9,16 +9,22 @@
 
 namespace glint {
 
+/// cos_sin_small() per lane: (cos, sin) of x in [-pi/4, pi/4].
+template <class F>
+GLINT_HOT_INLINE void cos_sin_small_wide(F x, F& c, F& s) {
+    F y = x * x;
+    s = x + x * y * (F(-0.16666654609549894f) + y * (F(0.008332160761922438f) + y * F(-0.00019515283199114043f)));
+    c = F(1.0f) + y * (F(-0.499999997251234f) +
+                       y * (F(0.04166662332561918f) + y * (F(-0.001388676382632705f) + y * F(2.4390453190232325e-05f))));
+}
+
 /// cos_sin_turn() per lane: (cos, sin) of 2 pi u.
 template <class F>
 GLINT_HOT_INLINE void cos_sin_turn_wide(F u, F& cos_out, F& sin_out) {
     F quarters = F(4.0f) * u;
     F q = (quarters + F(0x1p23f)) - F(0x1p23f);
-    F x = (quarters - q) * F(pi / 2.0f);
-    F y = x * x;  // cos_sin_small
-    F s = x + x * y * (F(-0.16666654609549894f) + y * (F(0.008332160761922438f) + y * F(-0.00019515283199114043f)));
-    F c = F(1.0f) + y * (F(-0.499999997251234f) +
-                         y * (F(0.04166662332561918f) + y * (F(-0.001388676382632705f) + y * F(2.4390453190232325e-05f))));
+    F c, s;
+    cos_sin_small_wide((quarters - q) * F(pi / 2.0f), c, s);
     F k = bits_and(truncate_to_int(q), F::int_splat(3));
     typename F::Mask odd = int_equal(bits_and(k, F::int_splat(1)), F::int_splat(1));
     F cx = select(odd, s, c), sy = select(odd, c, s);
