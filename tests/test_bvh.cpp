@@ -426,6 +426,7 @@ TEST(OrientedBoxes, SameHitsAsTheTlasOverTheSameInstancesBitForBit) {
 // (intersect_packet): each lane must find exactly the hit the ray finds alone, distance, instance,
 // primitive, face and quad coordinates alike, at the edges where the room's quads and the boxes' faces meet
 // as elsewhere, and for directions with zero components.
+// And occluded_packet() blocks exactly the shadow rays that transmittance_kernel() finds blocked alone.
 TEST(RayPackets, SameHitsAsOneRayAtATimeBitForBit) {
     // The Cornell box's room is 6 quads: one leaf block where a register holds 8 (AVX2), a BVH of two in
     // SSE-only builds, which trace it one ray at a time.
@@ -433,7 +434,7 @@ TEST(RayPackets, SameHitsAsOneRayAtATimeBitForBit) {
     EXPECT_FALSE(compile_ok(*make_builtin_scene("cornell-smoke")).packet_ready());  // media boxes
     EXPECT_FALSE(compile_ok(*make_builtin_scene("cover")).packet_ready());
     EXPECT_FALSE(compile_ok(room_with_rotated_boxes(1, 2)).packet_ready());  // a sphere in the room
-    int quad_hits = 0, box_hits = 0, misses = 0;
+    int quad_hits = 0, box_hits = 0, misses = 0, shadow_blocked = 0, shadow_clear = 0;
     for (uint64_t seed = 0; seed <= 4; ++seed) {
         CompiledScene c = seed == 0 ? compile_ok(*make_builtin_scene("cornell-box"))
                                     : compile_ok(room_with_rotated_boxes(seed, 1 + static_cast<int>(seed) % simd_width, false));
@@ -480,10 +481,12 @@ TEST(RayPackets, SameHitsAsOneRayAtATimeBitForBit) {
             }
             Hit hits[simd_width];
             int found = c.intersect_packet(packet, hits);
+            float nearest[simd_width];
             for (int lane = 0; lane < simd_width; ++lane) {
                 Hit alone;
                 bool hit = c.intersect_kernel<kernel_feature::emission | kernel_feature::transforms>(rays[lane], 0.0f, infinity, &alone);
                 ASSERT_EQ(hit, ((found >> lane) & 1) != 0) << "seed " << seed << " round " << round << " lane " << lane;
+                nearest[lane] = hit ? alone.t : 1e4f;
                 if (!hit) {
                     ++misses;
                     continue;
@@ -497,9 +500,32 @@ TEST(RayPackets, SameHitsAsOneRayAtATimeBitForBit) {
                 ASSERT_EQ(h.kind, alone.kind);
                 (h.instance == c.box_scene_root ? quad_hits : box_hits)++;
             }
+            // Shadow rays: occluded_packet against the one-ray transmittance, for limits at the nearest hit
+            // (which does not block: the interval is open), an ulp either side of it, short of it, beyond it.
+            alignas(32) float t_max[simd_width];
+            for (int lane = 0; lane < simd_width; ++lane) {
+                float t = nearest[lane];
+                switch ((round + lane) % 5) {
+                    case 0: t_max[lane] = t; break;
+                    case 1: t_max[lane] = std::nextafter(t, infinity); break;
+                    case 2: t_max[lane] = std::nextafter(t, 0.0f); break;
+                    case 3: t_max[lane] = t * rng.next_float(); break;
+                    default: t_max[lane] = t * (1.0f + 4.0f * rng.next_float()); break;
+                }
+            }
+            int blocked = c.occluded_packet(packet, t_max);
+            for (int lane = 0; lane < simd_width; ++lane) {
+                float alone = c.transmittance_kernel<kernel_feature::emission | kernel_feature::transforms>(rays[lane], t_max[lane]);
+                ASSERT_TRUE(alone == 0.0f || alone == 1.0f);
+                ASSERT_EQ(alone == 0.0f, ((blocked >> lane) & 1) != 0)
+                    << "seed " << seed << " round " << round << " lane " << lane << " t_max " << t_max[lane] << " hit " << nearest[lane];
+                (alone == 0.0f ? shadow_blocked : shadow_clear)++;
+            }
         }
     }
     EXPECT_GT(quad_hits, 10000);  // every kind of hit is met often: the comparison is not vacuous
     EXPECT_GT(box_hits, 5000);
     EXPECT_GT(misses, 1000);
+    EXPECT_GT(shadow_blocked, 8000);
+    EXPECT_GT(shadow_clear, 15000);
 }

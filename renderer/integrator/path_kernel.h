@@ -50,6 +50,15 @@ struct DeferredLambertian {
     Color albedo;
 };
 
+/// A shadow ray a next-event estimate left to its caller (NeePath::scatter with a DeferredShadow): the
+/// radiance it adds if nothing lies along the ray in (0, t_max).
+struct DeferredShadow {
+    Ray ray;
+    float t_max = 0.0f;
+    Color contribution{0.0f};
+    bool pending = false;
+};
+
 /// One path of the books' estimator compiled for the kernel_feature bits K, as a state advanced a segment at a
 /// time: trace() finds the segment's hit (or ends the path on the background), scatter() ends the path at a
 /// light or an absorption or turns it, until `done`. A path is at most max_depth segments. Kept as a state so
@@ -221,11 +230,15 @@ struct NeePath {
         return true;
     }
 
-    /// With `packet` (trace_stream_packet, in a box scene), shades through CompiledScene::shading_point_room.
+    /// With `packet` (trace_stream_packet, in a box scene), shades through CompiledScene::shading_point_room
+    /// and, given `shadow`, leaves its shadow ray there for the caller to test (shadow->pending) rather than
+    /// tracing it: the caller adds shadow->contribution to `radiance` where the ray is unblocked, before the
+    /// path's next segment or its end. Such scenes have no media, so the transmittance is 0 or 1.
     template <bool packet = false>
     GLINT_HOT_INLINE void scatter(const CompiledScene& scene, const TextureResources& resources, int max_depth,
-                                  PathSampler& sampler) {
+                                  PathSampler& sampler, DeferredShadow* shadow_out = nullptr) {
         constexpr bool textures = (K & kernel_feature::textures) != 0;
+        static_assert(!packet || (K & kernel_feature::media) == 0, "packets trace scenes without media");
         const LightSet& lights = scene.lights;
         uint32_t material_index = 0;
         ShadingPoint sp = packet ? scene.shading_point_room<K>(ray, hit, &material_index)
@@ -276,10 +289,17 @@ struct NeePath {
                     next_ray_key<K>(sampler, shadow);
                     ++rays;
                     // Short of the light by a relative 1e-4, so that the light itself never blocks.
-                    float transmittance = scene.transmittance_kernel<K>(shadow, distance * (1.0f - 1e-4f));
-                    if (transmittance > 0.0f) {
+                    float shadow_t_max = distance * (1.0f - 1e-4f);
+                    if (packet && shadow_out) {
+                        // Unblocked, the transmittance is 1, and 1 * weight is weight: the sum below.
                         float weight = power_heuristic(ls.pdf, scatter_pdf(material, sp, ls.wi));
-                        radiance += throughput * f * le * (transmittance * weight / ls.pdf);
+                        *shadow_out = {shadow, shadow_t_max, throughput * f * le * (weight / ls.pdf), true};
+                    } else {
+                        float transmittance = scene.transmittance_kernel<K>(shadow, shadow_t_max);
+                        if (transmittance > 0.0f) {
+                            float weight = power_heuristic(ls.pdf, scatter_pdf(material, sp, ls.wi));
+                            radiance += throughput * f * le * (transmittance * weight / ls.pdf);
+                        }
                     }
                 }
             }
@@ -415,11 +435,17 @@ template <class Path>
 inline constexpr bool defers_lambertian = false;
 template <uint32_t K>
 inline constexpr bool defers_lambertian<BooksPath<K>> = true;
+/// Whether Path can leave its shadow rays to its caller (NeePath::scatter<true> with a DeferredShadow).
+template <class Path>
+inline constexpr bool defers_shadows = false;
+template <uint32_t K>
+inline constexpr bool defers_shadows<NeePath<K>> = true;
 
 /// Paths of type Path (BooksPath, NeePath) for a stream's items in a scene that intersect_packet() serves (packet_ready()),
 /// simd_width of them at a time, one a lane of a packet: each segment finds all their hits in one query,
 /// then shades and scatters them one by one (the books' Lambertian directions and spawns together, in
-/// LambertianLanes), and a finished path's lane takes the next item at once. Each
+/// LambertianLanes; next-event estimation's shadow rays together, in one occluded_packet query), and a
+/// finished path's lane takes the next item at once. Each
 /// path draws the numbers it would alone and meets the same hits, so out[] and the stats are bit for bit
 /// those of trace_stream_of. Precondition: max_depth > 0.
 template <class Path>
@@ -436,6 +462,9 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
     RayPacket rays{};  // lanes without a path hold zeros: whatever they compute is never read
     LambertianLanes lanes{};
     DeferredLambertian deferred[W];
+    DeferredShadow shadow[W];
+    RayPacket shadow_rays{};
+    alignas(32) float shadow_t_max[W] = {};
     Hit hits[W];
     auto start = [&](int lane) {
         if (next == n) return false;
@@ -460,7 +489,7 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
             path[lane].add_stats(max_depth, stats);
             if (!start(lane)) active &= ~(1 << lane);
         };
-        int lambertian = 0;
+        int lambertian = 0, shadowed = 0;
         for (int m = active; m != 0; m &= m - 1) {
             int lane = std::countr_zero(static_cast<unsigned>(m));
             Path& path_i = path[lane];
@@ -472,11 +501,30 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
                         lambertian |= 1 << lane;
                         continue;
                     }
+                } else if constexpr (defers_shadows<Path>) {
+                    shadow[lane].pending = false;
+                    path_i.template scatter<true>(scene, resources, max_depth, sampler[lane], &shadow[lane]);
+                    if (shadow[lane].pending) {  // its radiance is not whole until the shadow ray is tested
+                        shadowed |= 1 << lane;
+                        shadow_rays.set(lane, shadow[lane].ray);
+                        shadow_t_max[lane] = shadow[lane].t_max;
+                        continue;
+                    }
                 } else {
                     path_i.template scatter<true>(scene, resources, max_depth, sampler[lane]);
                 }
             }
             if (path_i.done) finish(lane);
+        }
+        if constexpr (defers_shadows<Path>) {
+            if (shadowed == 0) continue;
+            // The shadow rays, a packet at a time; each unblocked one adds its light as scatter() would have.
+            int blocked = scene.occluded_packet(shadow_rays, shadow_t_max);
+            for (int m = shadowed; m != 0; m &= m - 1) {
+                int lane = std::countr_zero(static_cast<unsigned>(m));
+                if (!((blocked >> lane) & 1)) path[lane].radiance += shadow[lane].contribution;
+                if (path[lane].done) finish(lane);
+            }
         }
         if constexpr (defers_lambertian<Path>) {
             if (lambertian == 0) continue;

@@ -386,18 +386,37 @@ GLINT_INTERSECT_KERNEL(24) GLINT_INTERSECT_KERNEL(25) GLINT_INTERSECT_KERNEL(26)
 #undef GLINT_INTERSECT_KERNEL
 static_assert(kernel_feature::count == 32, "instantiate a kernel for every subset");
 
-int CompiledScene::intersect_packet(const RayPacket& rays, Hit* hits) const {
+namespace {
+
+/// The nearest hits in (0, t_max) of a packet's rays in a packet_ready() scene: the room's quads first, then
+/// the boxes against what they left, as intersect_scene() and scene_transmittance() test them.
+GLINT_HOT_INLINE PacketHits nearest_in_packet(const CompiledScene& scene, const RayPacket& rays, WideF t_max) {
     using F = WideF;
     using V = V3<F>;
     V o = V::load(rays.ox, rays.oy, rays.oz), d = V::load(rays.dx, rays.dy, rays.dz);
-    PacketHits nearest{F(infinity), F(-1.0f), F(0.0f), F(0.0f), F(0.0f)};
-    // The room's block first, then the boxes against what it left, as intersect_scene() tests them.
+    PacketHits nearest{t_max, F(-1.0f), F(0.0f), F(0.0f), F(0.0f)};
     F parallel_bound = F(1e-24f) * dot(d, d);
-    for (int i = 0; i < packet_quad_count; ++i)
-        intersect_packet_quad(packet_quads[i], o, d, parallel_bound, static_cast<float>(i), nearest);
+    for (int i = 0; i < scene.packet_quad_count; ++i)
+        intersect_packet_quad(scene.packet_quads[i], o, d, parallel_bound, static_cast<float>(i), nearest);
     F room_t = nearest.t;
-    for (int b = 0; b < oriented_boxes.count; ++b)
-        intersect_packet_oriented_box(oriented_boxes, b, o, d, room_t, static_cast<float>(simd_width + b), nearest);
+    for (int b = 0; b < scene.oriented_boxes.count; ++b)
+        intersect_packet_oriented_box(scene.oriented_boxes, b, o, d, room_t, static_cast<float>(simd_width + b), nearest);
+    return nearest;
+}
+
+}  // namespace
+
+int CompiledScene::occluded_packet(const RayPacket& rays, const float* t_max) const {
+    // Something hit below t_max is what the one-ray any-hit query finds first: a quad of the room's block
+    // in (0, t_max), or failing that a box in (0, t_max) (the room's distance is still t_max then).
+    alignas(32) float limit[simd_width];
+    std::copy_n(t_max, simd_width, limit);
+    return (nearest_in_packet(*this, rays, WideF::load(limit)).item >= WideF(0.0f)).bits();
+}
+
+int CompiledScene::intersect_packet(const RayPacket& rays, Hit* hits) const {
+    using F = WideF;
+    PacketHits nearest = nearest_in_packet(*this, rays, F(infinity));
     alignas(32) float t[simd_width], item[simd_width], a[simd_width], b[simd_width], face[simd_width];
     nearest.t.store(t), nearest.item.store(item), nearest.a.store(a), nearest.b.store(b), nearest.face.store(face);
     const int found = (nearest.item >= F(0.0f)).bits();

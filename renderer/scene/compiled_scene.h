@@ -188,6 +188,11 @@ public:
     /// each lane whose bit the result sets, bit for bit what intersect_kernel() finds for each ray alone
     /// with every kernel that compiles in transforms (lanes without a hit leave hits[lane] as it was).
     int intersect_packet(const RayPacket& rays, Hit* hits) const;
+    /// For a scene packet_ready(): which of the packet's rays (bits) meet a surface in (0, t_max[lane]):
+    /// for each lane, exactly whether transmittance_kernel() of the ray alone is 0 (such scenes have no
+    /// media, so it is otherwise 1), with every kernel that compiles in transforms. Shadow rays, simd_width
+    /// at a time; lanes without a ray may hold anything.
+    int occluded_packet(const RayPacket& rays, const float* t_max) const;
     /// Whether anything lies along the ray in (0, t_max): exactly whether intersect(ray, 0, t_max) finds a
     /// hit, media included (their decisions hash the ray's key), but stopping at the first one found.
     /// For shadow rays.
