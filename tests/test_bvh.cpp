@@ -109,6 +109,37 @@ TEST(Bvh, LeavesCoverEveryItemOnceAndBoundsContainChildren) {
     EXPECT_EQ(seen.back(), 0);
 }
 
+// The builder takes a node's bounds from its parent's bins rather than from a pass over its items: each
+// must still be exactly the box Aabb::expand gives over them (a bin given to the wrong side, or a side's
+// bins left out, makes some node too big or too small).
+TEST(Bvh, EveryNodesBoundsAreExactlyTheBoxOfItsItems) {
+    Rng rng(8, 3);
+    for (uint32_t leaf_items : {1u, 4u, 8u}) {
+        std::vector<Aabb> boxes;
+        std::vector<uint8_t> kinds;
+        for (int i = 0; i < 20000; ++i) {
+            // Clusters of equal centroids among scattered boxes, and two kinds, so that median and kind splits
+            // happen beside the binned ones.
+            Vec3 c = i % 5 == 0 ? Vec3(std::floor(rng.next_float() * 4.0f)) : random_vec(rng, -100, 100);
+            boxes.push_back(Aabb{c, c + random_vec(rng, 0.01f, 2)});
+            kinds.push_back(static_cast<uint8_t>(2 + (i % 7 == 0)));
+        }
+        Bvh bvh = build_bvh(boxes, kinds, leaf_items);
+        // The box of each node's items, folded in leaf order, computed bottom-up from the back.
+        std::vector<Aabb> expected(bvh.nodes.size());
+        for (size_t n = bvh.nodes.size(); n-- > 0;) {
+            const BvhNode& node = bvh.nodes[n];
+            if (node.is_leaf())
+                for (uint32_t i = 0; i < node.count; ++i) expected[n].expand(boxes[bvh.items[node.offset + i]]);
+            else
+                expected[n] = merge(expected[n + 1], expected[node.offset]);
+        }
+        for (size_t n = 0; n < bvh.nodes.size(); ++n)
+            ASSERT_TRUE(bvh.nodes[n].bounds.lower == expected[n].lower && bvh.nodes[n].bounds.upper == expected[n].upper)
+                << "node " << n << " of leaves of " << leaf_items;
+    }
+}
+
 TEST(Bvh, IdenticalCentroidsStillBuild) {
     std::vector<Aabb> boxes(10000, Aabb{Vec3(0), Vec3(1)});
     Bvh bvh = build_bvh(boxes);
