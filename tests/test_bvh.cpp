@@ -140,6 +140,17 @@ TEST(Bvh, EveryNodesBoundsAreExactlyTheBoxOfItsItems) {
     }
 }
 
+TEST(HugePageAllocator, BigBlocksAreHugePageAlignedAndSmallOnesKeepTheirTypesAlignment) {
+    HugePageVector<WideNode> small(3);
+    EXPECT_EQ(reinterpret_cast<uintptr_t>(small.data()) % alignof(WideNode), 0u);
+    HugePageVector<uint32_t> big;
+    for (uint32_t i = 0; i < 3000000; ++i) big.push_back(i);  // grows through blocks under and over the threshold
+    EXPECT_EQ(reinterpret_cast<uintptr_t>(big.data()) % HugePageAllocator<uint32_t>::huge_page, 0u);
+    for (uint32_t i = 0; i < big.size(); i += 4099) ASSERT_EQ(big[i], i);
+    HugePageVector<uint32_t> copy = big;
+    EXPECT_EQ(copy, big);
+}
+
 TEST(Bvh, IdenticalCentroidsStillBuild) {
     std::vector<Aabb> boxes(10000, Aabb{Vec3(0), Vec3(1)});
     Bvh bvh = build_bvh(boxes);

@@ -67,7 +67,7 @@ constexpr int parallel_depth = 2;
 
 class Builder {
 public:
-    Builder(std::vector<BuildItem>& items, uint32_t max_leaf_items, bool parallel, uint32_t one_per_leaf_kinds)
+    Builder(HugePageVector<BuildItem>& items, uint32_t max_leaf_items, bool parallel, uint32_t one_per_leaf_kinds)
         : m_items(items), m_max_leaf_items(max_leaf_items), m_parallel(parallel), m_one_per_leaf_kinds(one_per_leaf_kinds) {}
 
     /// The bounds of items [begin, end) and of their centroids, gathered in order.
@@ -241,7 +241,7 @@ private:
     /// (Embree's builders count blocks the same way): splits fall on multiples of the leaf size.
     uint32_t blocks_of(uint32_t items) const { return (items + m_max_leaf_items - 1) / m_max_leaf_items; }
 
-    std::vector<BuildItem>& m_items;
+    HugePageVector<BuildItem>& m_items;
     uint32_t m_max_leaf_items;
     bool m_parallel;
     uint32_t m_one_per_leaf_kinds;
@@ -252,7 +252,7 @@ private:
 
 Bvh build_bvh(std::span<const Aabb> item_bounds, std::span<const uint8_t> item_kinds, uint32_t max_leaf_items,
               bool parallel, uint32_t one_per_leaf_kinds) {
-    std::vector<BuildItem> items;
+    HugePageVector<BuildItem> items;
     items.reserve(item_bounds.size());
     for (size_t i = 0; i < item_bounds.size(); ++i) {
         const Aabb& b = item_bounds[i];

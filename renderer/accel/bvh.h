@@ -4,6 +4,7 @@
 // (accel/wide_bvh.h).
 
 #include "geometry/aabb.h"
+#include "util/huge_pages.h"
 
 #include <span>
 #include <vector>
@@ -21,8 +22,8 @@ struct BvhNode {
 static_assert(sizeof(BvhNode) == 32);
 
 struct Bvh {
-    std::vector<BvhNode> nodes;
-    std::vector<uint32_t> items;  ///< item indices in leaf order
+    HugePageVector<BvhNode> nodes;
+    HugePageVector<uint32_t> items;  ///< item indices in leaf order
     bool empty() const { return nodes.empty(); }
     Aabb bounds() const { return nodes.empty() ? Aabb{} : nodes[0].bounds; }
 };

@@ -54,7 +54,7 @@ struct alignas(64) WideNode {
 static_assert(sizeof(WideNode) == (wide_width == 8 ? 256 : 128));
 
 struct WideBvh {
-    std::vector<WideNode> nodes;
+    HugePageVector<WideNode> nodes;
     WideRef root;  ///< a leaf when everything fits in one block; then no box is tested before it
     Aabb bounds;
     bool empty() const { return root.kind == wide_empty; }

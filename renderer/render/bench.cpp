@@ -117,7 +117,7 @@ BuildBenchResult run_build_bench(size_t count, uint64_t seed) {
     double cpu0 = process_cpu_seconds();
     auto start = std::chrono::steady_clock::now();
     std::vector<uint8_t> kinds(count, leaf_spheres);
-    std::vector<SphereBlock> blocks;
+    HugePageVector<SphereBlock> blocks;
     WideBvh bvh = build_wide_bvh(bounds, kinds, [&](uint8_t, std::span<const uint32_t> items) {
         SphereBlock block = SphereBlock::make_empty();
         for (size_t i = 0; i < items.size(); ++i) {

@@ -52,10 +52,10 @@ struct Blas {
     std::vector<QuadPrim> quads;
     std::vector<Aabb> boxes;
     WideBvh bvh;
-    std::vector<SphereBlock> sphere_blocks;  ///< leaves of kind leaf_spheres
-    std::vector<QuadBlock> quad_blocks;  ///< leaves of kind leaf_quads
-    std::vector<BoxBlock> box_blocks;  ///< leaves of kind leaf_boxes
-    std::vector<ItemBlock> item_blocks;  ///< leaves of kind leaf_items: indices into prims
+    HugePageVector<SphereBlock> sphere_blocks;  ///< leaves of kind leaf_spheres
+    HugePageVector<QuadBlock> quad_blocks;  ///< leaves of kind leaf_quads
+    HugePageVector<BoxBlock> box_blocks;  ///< leaves of kind leaf_boxes
+    HugePageVector<ItemBlock> item_blocks;  ///< leaves of kind leaf_items: indices into prims
     /// Bytes of the BVH and its leaf blocks.
     size_t bvh_bytes() const {
         return bvh.nodes.size() * sizeof(WideNode) + sphere_blocks.size() * sizeof(SphereBlock) +
@@ -148,7 +148,7 @@ public:
     std::vector<Blas> blases;
     std::vector<InstancePrim> instances;
     WideBvh tlas;
-    std::vector<ItemBlock> tlas_blocks;  ///< the TLAS's leaves: indices into instances
+    HugePageVector<ItemBlock> tlas_blocks;  ///< the TLAS's leaves: indices into instances
     /// When every instance but one identity instance (box_scene_root) is a transformed group of exactly one
     /// surface box, at most simd_width of them (the Cornell box): those boxes, which queries test in one
     /// block after the identity instance's BLAS instead of traversing the TLAS; count 0 otherwise. Hits name
