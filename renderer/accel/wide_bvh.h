@@ -129,11 +129,12 @@ GLINT_HOT_INLINE int intersect_wide_node(const WideNode& node, const WideRay& r,
 /// Visits, nearest first, every leaf whose box the ray enters before `t_max`, skipping those that start
 /// beyond a hit already found. `leaf(ref, t_max)` tests one leaf and shortens `t_max` on a closer hit,
 /// returning true then. With `any_hit`, stops at the first leaf that reports a hit. Returns whether any did.
+/// The ray comes prepared: one WideRay serves every BVH it goes through unchanged (a TLAS and the BLASes
+/// of its identity instances).
 template <bool any_hit, class Leaf>
-bool traverse_wide_bvh(const WideBvh& bvh, const Ray& ray, float t_min, float& t_max, Leaf&& leaf) {
+GLINT_HOT_INLINE bool traverse_wide_bvh(const WideBvh& bvh, const WideRay& r, float t_min, float& t_max, Leaf&& leaf) {
     if (bvh.root.kind == wide_empty) return false;
     if (bvh.root.kind != wide_node) return leaf(bvh.root, t_max);
-    WideRay r(ray);
     struct Entry {  // no member initialisers: the stack must not be filled on every call
         float distance;
         uint32_t child;
@@ -194,6 +195,14 @@ bool traverse_wide_bvh(const WideBvh& bvh, const Ray& ray, float t_min, float& t
             }
         }
     }
+}
+
+/// traverse_wide_bvh for a ray not yet prepared; a BVH of one leaf or none needs no preparing.
+template <bool any_hit, class Leaf>
+bool traverse_wide_bvh(const WideBvh& bvh, const Ray& ray, float t_min, float& t_max, Leaf&& leaf) {
+    if (bvh.root.kind == wide_empty) return false;
+    if (bvh.root.kind != wide_node) return leaf(bvh.root, t_max);
+    return traverse_wide_bvh<any_hit>(bvh, WideRay(ray), t_min, t_max, leaf);
 }
 
 }  // namespace glint

@@ -169,10 +169,11 @@ bool intersect_media_leaf(const Blas& blas, uint32_t inst_index, uint32_t block_
 /// The nearest hit in one BLAS of a ray in its object space, or with `any_hit` the first found; K holds
 /// the kernel_feature bits compiled in. Media leaves go to `deferred` while it has room. With `leaf_root`,
 /// a BLAS small enough for one leaf block (a box, a room of quads) is tested inline, without a call into
-/// the traversal: for the TLAS's leaves, where an instance is often one.
+/// the traversal: for the TLAS's leaves, where an instance is often one. `wide`, when given, is `r` prepared
+/// for the traversal (a TLAS's, shared with its identity instances).
 template <bool any_hit, uint32_t K, bool leaf_root = false>
 GLINT_HOT_INLINE bool intersect_blas_inline(const Blas& blas, uint32_t inst_index, const Ray& r, float world_length, float t_min, float& t_max,
-                    Hit* hit, DeferredMedia& deferred) {
+                    Hit* hit, DeferredMedia& deferred, const WideRay* wide = nullptr) {
     constexpr bool motion = (K & kernel_feature::motion) != 0;
     auto test_leaf = [&](WideRef leaf, float& tmax) __attribute__((always_inline)) {
         float t;
@@ -209,14 +210,29 @@ GLINT_HOT_INLINE bool intersect_blas_inline(const Blas& blas, uint32_t inst_inde
         }
     };
     if (leaf_root && blas.bvh.root.kind != wide_node) return blas.bvh.root.kind != wide_empty && test_leaf(blas.bvh.root, t_max);
+    if (wide) return traverse_wide_bvh<any_hit>(blas.bvh, *wide, t_min, t_max, test_leaf);
     return traverse_wide_bvh<any_hit>(blas.bvh, r, t_min, t_max, test_leaf);
 }
 
-/// intersect_blas_inline as a call: for the TLAS's leaves, where inlining it would only grow the loop.
+/// intersect_blas_inline as a call, with `r` prepared in `wide` (unread when the BLAS's root is a leaf): for
+/// the TLAS's leaves, where inlining it would only grow the loop.
 template <bool any_hit, uint32_t K, bool leaf_root = false>
-bool intersect_blas(const Blas& blas, uint32_t inst_index, const Ray& r, float world_length, float t_min, float& t_max,
-                    Hit* hit, DeferredMedia& deferred) {
-    return intersect_blas_inline<any_hit, K, leaf_root>(blas, inst_index, r, world_length, t_min, t_max, hit, deferred);
+bool intersect_blas(const Blas& blas, uint32_t inst_index, const Ray& r, const WideRay& wide, float world_length, float t_min,
+                    float& t_max, Hit* hit, DeferredMedia& deferred) {
+    return intersect_blas_inline<any_hit, K, leaf_root>(blas, inst_index, r, world_length, t_min, t_max, hit, deferred, &wide);
+}
+
+/// A TLAS leaf's instance `inst_index` with the world ray `ray` (prepared in `wide`): an identity instance
+/// takes both as they are, a transformed one the ray carried into its space (into `object_ray`), prepared
+/// only when its BLAS is more than a leaf.
+template <uint32_t K, class Test>
+GLINT_HOT_INLINE auto with_object_ray(const CompiledScene& scene, const InstancePrim& inst, const Ray& ray, const WideRay& wide,
+                                      Test&& test) {
+    const Blas& blas = scene.blases[inst.blas];
+    if ((K & kernel_feature::transforms) == 0 || inst.identity) return test(blas, ray, wide);
+    Ray object_ray = to_object(inst, ray);
+    if (blas.bvh.root.kind != wide_node) return test(blas, object_ray, wide);
+    return test(blas, object_ray, WideRay(object_ray));
 }
 
 template <bool any_hit, uint32_t K>
@@ -264,15 +280,15 @@ bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, fl
             }
             return finish(any);
         }
-    Ray object_ray;
-    any |= traverse_wide_bvh<any_hit>(scene.tlas, ray, t_min, t_max, [&](WideRef leaf, float& tmax) {
+    if (scene.tlas.root.kind == wide_empty) return finish(any);
+    const WideRay wide(ray);
+    any |= traverse_wide_bvh<any_hit>(scene.tlas, wide, t_min, t_max, [&](WideRef leaf, float& tmax) {
         bool found = false;
         for (uint32_t inst_index : scene.tlas_blocks[leaf.index].item) {
             if (inst_index == ~0u) break;
-            const InstancePrim& inst = scene.instances[inst_index];
-            // Without transformed instances the ray goes in as it is, with no copy through to_object.
-            const Ray& r = (K & kernel_feature::transforms) != 0 ? object_ray = to_object(inst, ray) : ray;
-            found |= intersect_blas<any_hit, K, true>(scene.blases[inst.blas], inst_index, r, world_length, t_min, tmax, hit, deferred);
+            found |= with_object_ray<K>(scene, scene.instances[inst_index], ray, wide, [&](const Blas& blas, const Ray& r, const WideRay& w) {
+                return intersect_blas<any_hit, K, true>(blas, inst_index, r, w, world_length, t_min, tmax, hit, deferred);
+            });
             if (any_hit && found) break;
         }
         return found;
@@ -283,9 +299,11 @@ bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, fl
 
 /// Whether a surface lies along the ray in (0, t_max) in one BLAS (the ray in its object space), adding to
 /// `optical_depth` the density times the world length of the ray's part inside each medium before t_max.
-/// With `leaf_root`, a BLAS of one leaf block is tested inline (as intersect_blas).
+/// With `leaf_root`, a BLAS of one leaf block is tested inline (as intersect_blas). `wide`, when given, is `r`
+/// prepared for the traversal.
 template <uint32_t K, bool leaf_root = false>
-bool shadow_blas(const Blas& blas, const Ray& r, float world_length, float t_max, float& optical_depth) {
+bool shadow_blas(const Blas& blas, const Ray& r, float world_length, float t_max, float& optical_depth,
+                 const WideRay* wide = nullptr) {
     constexpr bool motion = (K & kernel_feature::motion) != 0;
     float tm = t_max;
     auto test_leaf = [&](WideRef leaf, float& tmax) __attribute__((always_inline)) {
@@ -318,6 +336,7 @@ bool shadow_blas(const Blas& blas, const Ray& r, float world_length, float t_max
         }
     };
     if (leaf_root && blas.bvh.root.kind != wide_node) return blas.bvh.root.kind != wide_empty && test_leaf(blas.bvh.root, tm);
+    if (wide) return traverse_wide_bvh<true>(blas.bvh, *wide, 0.0f, tm, test_leaf);
     return traverse_wide_bvh<true>(blas.bvh, r, 0.0f, tm, test_leaf);
 }
 
@@ -339,13 +358,14 @@ float scene_transmittance(const CompiledScene& scene, const Ray& ray, float t_ma
                   intersect_oriented_box_block(scene.oriented_boxes, ray, 0.0f, t_max, &t, &face) >= 0;
     } else {
         float tm = t_max;
-        blocked = traverse_wide_bvh<true>(scene.tlas, ray, 0.0f, tm, [&](WideRef leaf, float&) {
+        const WideRay wide(ray);
+        blocked = traverse_wide_bvh<true>(scene.tlas, wide, 0.0f, tm, [&](WideRef leaf, float&) {
             for (uint32_t inst_index : scene.tlas_blocks[leaf.index].item) {
                 if (inst_index == ~0u) break;
-                const InstancePrim& inst = scene.instances[inst_index];
-                Ray object_ray;
-                const Ray& r = (K & kernel_feature::transforms) != 0 ? object_ray = to_object(inst, ray) : ray;
-                if (shadow_blas<K, true>(scene.blases[inst.blas], r, world_length, t_max, optical_depth)) return true;
+                if (with_object_ray<K>(scene, scene.instances[inst_index], ray, wide, [&](const Blas& blas, const Ray& r, const WideRay& w) {
+                        return shadow_blas<K, true>(blas, r, world_length, t_max, optical_depth, &w);
+                    }))
+                    return true;
             }
             return false;
         });
