@@ -222,9 +222,9 @@ bool intersect_blas(const Blas& blas, uint32_t inst_index, const Ray& r, const W
     return intersect_blas_inline<any_hit, K, leaf_root>(blas, inst_index, r, world_length, t_min, t_max, hit, deferred, &wide);
 }
 
-/// A TLAS leaf's instance `inst_index` with the world ray `ray` (prepared in `wide`): an identity instance
-/// takes both as they are, a transformed one the ray carried into its space (into `object_ray`), prepared
-/// only when its BLAS is more than a leaf.
+/// Calls test(blas, r, wide_r) for instance `inst` of a TLAS leaf and the world ray `ray` (prepared in
+/// `wide`): an identity instance takes both as they are; a transformed one takes the ray carried into its
+/// space, prepared only when its BLAS is more than a leaf (else `wide`, which a leaf root never reads).
 template <uint32_t K, class Test>
 GLINT_HOT_INLINE auto with_object_ray(const CompiledScene& scene, const InstancePrim& inst, const Ray& ray, const WideRay& wide,
                                       Test&& test) {
