@@ -465,7 +465,8 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
     DeferredShadow shadow[W];
     RayPacket shadow_rays{};
     alignas(32) float shadow_t_max[W] = {};
-    Hit hits[W];
+    Hit* hits[W];  // each lane's hit goes straight into its path
+    for (int lane = 0; lane < W; ++lane) hits[lane] = &path[lane].hit;
     auto start = [&](int lane) {
         if (next == n) return false;
         path[lane] = Path{};
@@ -493,9 +494,7 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
         for (int m = active; m != 0; m &= m - 1) {
             int lane = std::countr_zero(static_cast<unsigned>(m));
             Path& path_i = path[lane];
-            bool hit = (found >> lane) & 1;
-            if (hit) path_i.hit = hits[lane];
-            if (path_i.end_segment(scene, hit)) {
+            if (path_i.end_segment(scene, (found >> lane) & 1)) {
                 if constexpr (defers_lambertian<Path>) {
                     if (path_i.template scatter<true>(scene, resources, max_depth, sampler[lane], &lanes, lane, &deferred[lane])) {
                         lambertian |= 1 << lane;

@@ -435,6 +435,12 @@ int CompiledScene::occluded_packet(const RayPacket& rays, const float* t_max) co
 }
 
 int CompiledScene::intersect_packet(const RayPacket& rays, Hit* hits) const {
+    Hit* lanes[simd_width];
+    for (int lane = 0; lane < simd_width; ++lane) lanes[lane] = &hits[lane];
+    return intersect_packet(rays, lanes);
+}
+
+int CompiledScene::intersect_packet(const RayPacket& rays, Hit* const* hits) const {
     using F = WideF;
     PacketHits nearest = nearest_in_packet(*this, rays, F(infinity));
     alignas(32) float t[simd_width], item[simd_width], a[simd_width], b[simd_width], face[simd_width];
@@ -444,9 +450,9 @@ int CompiledScene::intersect_packet(const RayPacket& rays, Hit* hits) const {
         const int lane = std::countr_zero(static_cast<unsigned>(m));
         const int i = static_cast<int>(item[lane]);
         if (i < simd_width)
-            hits[lane] = {t[lane], box_scene_root, packet_quads[i].prim, Vec2(a[lane], b[lane]), 0, SurfaceKind::planar};
+            *hits[lane] = {t[lane], box_scene_root, packet_quads[i].prim, Vec2(a[lane], b[lane]), 0, SurfaceKind::planar};
         else
-            hits[lane] = {t[lane], oriented_boxes.instance[i - simd_width], oriented_boxes.prim[i - simd_width], Vec2(0.0f),
+            *hits[lane] = {t[lane], oriented_boxes.instance[i - simd_width], oriented_boxes.prim[i - simd_width], Vec2(0.0f),
                           static_cast<uint8_t>(face[lane]), SurfaceKind::closed};
     }
     return found;

@@ -188,6 +188,8 @@ public:
     /// each lane whose bit the result sets, bit for bit what intersect_kernel() finds for each ray alone
     /// with every kernel that compiles in transforms (lanes without a hit leave hits[lane] as it was).
     int intersect_packet(const RayPacket& rays, Hit* hits) const;
+    /// intersect_packet writing lane i's hit to *hits[i], wherever the caller keeps it.
+    int intersect_packet(const RayPacket& rays, Hit* const* hits) const;
     /// For a scene packet_ready(): which of the packet's rays (bits) meet a surface in (0, t_max[lane]):
     /// for each lane, exactly whether transmittance_kernel() of the ray alone is 0 (such scenes have no
     /// media, so it is otherwise 1), with every kernel that compiles in transforms. Shadow rays, simd_width
