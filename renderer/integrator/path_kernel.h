@@ -37,17 +37,22 @@ struct SelfHitTracker {
     /// The ray leaves `hit` along `direction`; sp.n faces the incoming ray, so the new ray leaves through the
     /// outer side when it goes the way of the outward normal.
     void on_leave(const Hit& hit, SurfaceKind kind, const ShadingPoint& sp, Vec3 direction) {
+        on_leave(hit, kind, sp.n, sp.front_face, direction);
+    }
+    /// The same with the shading point's normal and side alone.
+    void on_leave(const Hit& hit, SurfaceKind kind, Vec3 n, bool front_face, Vec3 direction) {
         left_instance = kind == SurfaceKind::medium ? no_hit_instance : hit.instance;
         left_prim = hit.prim;
-        bool outward = (dot(direction, sp.n) > 0.0f) == sp.front_face;
+        bool outward = (dot(direction, n) > 0.0f) == front_face;
         rehit_is_error = kind == SurfaceKind::planar || (kind == SurfaceKind::closed && outward);
     }
 };
 
-/// What a Lambertian scatter left to its caller keeps for the rest (BooksPath::scatter<true>).
+/// What a Lambertian scatter left to its caller keeps for the rest (BooksPath::scatter<true>); the normal
+/// stays in the LambertianLanes row.
 struct DeferredLambertian {
-    ShadingPoint sp;
     Color albedo;
+    bool front_face;
 };
 
 /// A shadow ray a next-event estimate left to its caller (NeePath::scatter with a DeferredShadow): the
@@ -127,7 +132,7 @@ struct BooksPath {
         if constexpr (packet)
             if (material.type == MaterialType::lambertian) {
                 lanes->set(lane, sp.n, sp.p, sp.p_error, sampler.get2d());  // sample_scatter's draw
-                *deferred = {sp, value};
+                *deferred = {value, sp.front_face};
                 return true;
             }
         if (!sample_scatter(material, value, ray.direction, sp, sampler, &s)) {
@@ -139,22 +144,24 @@ struct BooksPath {
             done = true;
             return false;
         }
-        leave(scene, sp, s.direction, offset_ray_origin(sp.p, sp.p_error, sp.n, s.direction), max_depth);
+        leave(scene, sp.n, sp.front_face, s.direction, offset_ray_origin(sp.p, sp.p_error, sp.n, s.direction), max_depth);
         return false;
     }
-    /// The deferred Lambertian scatter finished with the lane's direction and origin.
-    GLINT_HOT_INLINE void finish_lambertian(const CompiledScene& scene, const DeferredLambertian& deferred, Vec3 direction,
-                                            Vec3 origin, int max_depth) {
+    /// The deferred Lambertian scatter finished with the lane's normal (facing the ray), direction and origin.
+    GLINT_HOT_INLINE void finish_lambertian(const CompiledScene& scene, const DeferredLambertian& deferred, Vec3 n,
+                                            Vec3 direction, Vec3 origin, int max_depth) {
         throughput *= deferred.albedo;
         if (throughput == Color(0.0f)) {
             done = true;
             return;
         }
-        leave(scene, deferred.sp, direction, origin, max_depth);
+        leave(scene, n, deferred.front_face, direction, origin, max_depth);
     }
-    /// The path goes on along `direction` from `origin`, the spawned point of `sp`.
-    GLINT_HOT_INLINE void leave(const CompiledScene& scene, const ShadingPoint& sp, Vec3 direction, Vec3 origin, int max_depth) {
-        self_hits.on_leave(hit, scene.surface_kind(hit), sp, direction);
+    /// The path goes on along `direction` from `origin`, spawned from the shading point with unit normal `n`
+    /// (facing the ray) on side `front_face`.
+    GLINT_HOT_INLINE void leave(const CompiledScene& scene, Vec3 n, bool front_face, Vec3 direction, Vec3 origin,
+                                int max_depth) {
+        self_hits.on_leave(hit, scene.surface_kind(hit), n, front_face, direction);
         ray.origin = origin;
         ray.direction = direction;
         if (++depth >= max_depth) done = true;
@@ -531,7 +538,8 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
             lanes.scatter_and_spawn();
             for (int m = lambertian; m != 0; m &= m - 1) {
                 int lane = std::countr_zero(static_cast<unsigned>(m));
-                path[lane].finish_lambertian(scene, deferred[lane], lanes.direction(lane), lanes.origin(lane), max_depth);
+                path[lane].finish_lambertian(scene, deferred[lane], lanes.normal(lane), lanes.direction(lane), lanes.origin(lane),
+                                             max_depth);
                 if (path[lane].done) finish(lane);
             }
         }

@@ -65,6 +65,7 @@ struct alignas(32) LambertianLanes {
         ex[lane] = error.x, ey[lane] = error.y, ez[lane] = error.z;
         ux[lane] = u.x, uy[lane] = u.y;
     }
+    Vec3 normal(int lane) const { return Vec3(nx[lane], ny[lane], nz[lane]); }
     Vec3 direction(int lane) const { return Vec3(dx[lane], dy[lane], dz[lane]); }
     Vec3 origin(int lane) const { return Vec3(ox[lane], oy[lane], oz[lane]); }
 

@@ -224,23 +224,29 @@ public:
     /// (no inset: such a quad's points are exact on its plane's axis); any other calls the kernel.
     template <uint32_t K>
     GLINT_HOT_INLINE ShadingPoint shading_point_room(const Ray& ray, const Hit& hit, uint32_t* material) const {
+        // One ShadingPoint for both ways out, so that it is built in the caller's (a copy of 60 bytes per
+        // ray otherwise, in the Cornell box's packet loop).
+        ShadingPoint sp;
+        const QuadPrim* q = nullptr;
         if (hit.kind == SurfaceKind::planar && hit.instance != plane_hit) {
             const InstancePrim& inst = instances[hit.instance];
             const Blas& blas = blases[inst.blas];
             const Primitive& prim = blas.prims[hit.prim];
-            const QuadPrim& q = blas.quads[prim.index];
-            if (inst.identity && q.axis_aligned) {
+            if (inst.identity && blas.quads[prim.index].axis_aligned) {
+                q = &blas.quads[prim.index];
                 *material = prim.material;
-                ShadingPoint sp;
-                sp.p = quad_surface_point(q, hit.uv, &sp.p_error);
-                if constexpr ((K & kernel_feature::textures) != 0)
-                    sp.uv = Vec2(std::min(std::max(hit.uv.x, 0.0f), 1.0f), std::min(std::max(hit.uv.y, 0.0f), 1.0f));
-                sp.front_face = dot(ray.direction, q.normal) < 0.0f;
-                sp.n = sp.front_face ? q.normal : -q.normal;
-                return sp;
             }
         }
-        return shading_point_kernel<K>(ray, hit, material);
+        if (!q) {
+            sp = shading_point_kernel<K>(ray, hit, material);
+            return sp;
+        }
+        sp.p = quad_surface_point(*q, hit.uv, &sp.p_error);
+        if constexpr ((K & kernel_feature::textures) != 0)
+            sp.uv = Vec2(std::min(std::max(hit.uv.x, 0.0f), 1.0f), std::min(std::max(hit.uv.y, 0.0f), 1.0f));
+        sp.front_face = dot(ray.direction, q->normal) < 0.0f;
+        sp.n = sp.front_face ? q->normal : -q->normal;
+        return sp;
     }
     /// Whether the hit is inside a medium rather than on a surface.
     bool is_medium_hit(const Hit& hit) const { return surface_kind(hit) == SurfaceKind::medium; }
