@@ -334,6 +334,7 @@ int run_bench(const BenchOptions& o) {
         }
         for (int t : threads)
             if (t <= 0 || t > 1024) return usage_error("--threads: expected counts in 1..1024, got " + std::to_string(t));
+        if (o.repeat < 1 || o.repeat > 1000) return usage_error("--repeat: expected a count in 1..1000, got " + std::to_string(o.repeat));
         std::printf("estimator %s, sampler %s\n", o.integrator.c_str(), o.sampler.c_str());
         std::printf("%-12s %9s %4s %5s %7s %5s %-11s %8s %8s %8s %10s %11s %12s\n", "scene", "size", "spp", "depth",
                     "threads", "accel", "kernel", "build s", "wall s", "cpu s", "samples", "rays", "Mrays/cpu-s");
@@ -341,37 +342,78 @@ int run_bench(const BenchOptions& o) {
         std::vector<bool> backends;  // false: built-in BVH, true: Embree
         if (o.accel != "embree") backends.push_back(false);
         if (o.accel != "bvh") backends.push_back(true);
-        for (const BenchWorkload& w : chosen) {
-            for (int t : threads) {
-                double builtin_cpu = 0;
-                for (bool embree : backends) {
-                    Result<BenchResult> r = glint::run_bench(w, t, o.generic, embree, integrator, sampler);
-                    if (!r) {
-                        std::fprintf(stderr, "glint: error: %s: %s\n", w.scene, r.error().c_str());
-                        return exit_failure;
-                    }
-                    char size[32];
-                    std::snprintf(size, sizeof size, "%dx%d", w.width, w.height);
-                    std::printf("%-12s %9s %4d %5d %7d %5s %-11s %8.3f %8.3f %8.3f %10llu %11llu %12.2f\n", w.scene, size,
-                                w.samples_per_pixel, w.max_depth, t, r->accel.c_str(), r->kernel.c_str(), r->build_seconds, r->wall_seconds,
-                                r->cpu_seconds, static_cast<unsigned long long>(r->samples),
-                                static_cast<unsigned long long>(r->rays), r->mrays_per_cpu_second());
-                    std::fflush(stdout);
-                    std::snprintf(line, sizeof line,
-                                  "%s  {\"scene\": \"%s\", \"width\": %d, \"height\": %d, \"spp\": %d, \"depth\": %d, "
-                                  "\"threads\": %d, \"accel\": \"%s\", \"integrator\": \"%s\", \"sampler\": \"%s\", \"kernel\": \"%s\", \"build_s\": %.6g, "
-                                  "\"wall_s\": %.6g, \"cpu_s\": %.6g, \"samples\": %llu, \"rays\": %llu, "
-                                  "\"mrays_per_cpu_s\": %.6g}",
-                                  first ? "" : ",\n", w.scene, w.width, w.height, w.samples_per_pixel, w.max_depth, t,
-                                  r->accel.c_str(), r->integrator.c_str(), r->sampler.c_str(), r->kernel.c_str(), r->build_seconds, r->wall_seconds, r->cpu_seconds,
-                                  static_cast<unsigned long long>(r->samples), static_cast<unsigned long long>(r->rays),
-                                  r->mrays_per_cpu_second());
-                    rows += line;
-                    first = false;
-                    if (!embree) builtin_cpu = r->cpu_seconds;
-                    if (embree && backends.size() == 2)
-                        std::printf("%-12s %d threads: built-in BVH at %.2fx Embree's speed (CPU s: Embree %.3f, built-in %.3f)\n",
-                                    w.scene, t, r->cpu_seconds / std::max(builtin_cpu, 1e-9), r->cpu_seconds, builtin_cpu);
+        // One row per workload, thread count and backend; with --repeat, every row once a round, so that a
+        // change in the machine's load falls on all of them alike.
+        struct Row {
+            const BenchWorkload* workload;
+            int threads;
+            bool embree;
+            std::vector<BenchResult> runs;
+        };
+        std::vector<Row> table;
+        for (const BenchWorkload& w : chosen)
+            for (int t : threads)
+                for (bool embree : backends) table.push_back({&w, t, embree, {}});
+        for (int round = 1; round <= o.repeat; ++round) {
+            for (size_t i = 0; i < table.size(); ++i) {
+                Row& row = table[i];
+                const BenchWorkload& w = *row.workload;
+                Result<BenchResult> r = glint::run_bench(w, row.threads, o.generic, row.embree, integrator, sampler);
+                if (!r) {
+                    std::fprintf(stderr, "glint: error: %s: %s\n", w.scene, r.error().c_str());
+                    return exit_failure;
+                }
+                row.runs.push_back(*r);
+                char size[32];
+                std::snprintf(size, sizeof size, "%dx%d", w.width, w.height);
+                std::printf("%-12s %9s %4d %5d %7d %5s %-11s %8.3f %8.3f %8.3f %10llu %11llu %12.2f\n", w.scene, size,
+                            w.samples_per_pixel, w.max_depth, row.threads, r->accel.c_str(), r->kernel.c_str(), r->build_seconds,
+                            r->wall_seconds, r->cpu_seconds, static_cast<unsigned long long>(r->samples),
+                            static_cast<unsigned long long>(r->rays), r->mrays_per_cpu_second());
+                std::fflush(stdout);
+                std::snprintf(line, sizeof line,
+                              "%s  {\"scene\": \"%s\", \"width\": %d, \"height\": %d, \"spp\": %d, \"depth\": %d, "
+                              "\"threads\": %d, \"accel\": \"%s\", \"integrator\": \"%s\", \"sampler\": \"%s\", \"kernel\": \"%s\", "
+                              "\"run\": %d, \"build_s\": %.6g, \"wall_s\": %.6g, \"cpu_s\": %.6g, \"samples\": %llu, \"rays\": %llu, "
+                              "\"mrays_per_cpu_s\": %.6g}",
+                              first ? "" : ",\n", w.scene, w.width, w.height, w.samples_per_pixel, w.max_depth, row.threads,
+                              r->accel.c_str(), r->integrator.c_str(), r->sampler.c_str(), r->kernel.c_str(), round, r->build_seconds,
+                              r->wall_seconds, r->cpu_seconds, static_cast<unsigned long long>(r->samples),
+                              static_cast<unsigned long long>(r->rays), r->mrays_per_cpu_second());
+                rows += line;
+                first = false;
+                // The ratio of this round's pair, when Embree's row follows the built-in one.
+                if (o.repeat == 1 && row.embree && backends.size() == 2) {
+                    double builtin_cpu = table[i - 1].runs.back().cpu_seconds;
+                    std::printf("%-12s %d threads: built-in BVH at %.2fx Embree's speed (CPU s: Embree %.3f, built-in %.3f)\n",
+                                w.scene, row.threads, r->cpu_seconds / std::max(builtin_cpu, 1e-9), r->cpu_seconds, builtin_cpu);
+                }
+            }
+        }
+        if (o.repeat > 1) {
+            // Best and median CPU and wall seconds of each row's runs (the rays are the same in every run).
+            auto best_and_median = [](const Row& row, double BenchResult::*seconds) {
+                std::vector<double> v;
+                for (const BenchResult& r : row.runs) v.push_back(r.*seconds);
+                std::sort(v.begin(), v.end());
+                size_t n = v.size();
+                return std::pair{v[0], n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2])};
+            };
+            std::printf("\n%d runs each, best and median:\n%-12s %7s %6s %9s %9s %10s %10s %12s %12s\n", o.repeat, "scene",
+                        "threads", "accel", "cpu s", "(median)", "wall s", "(median)", "Mrays/cpu-s", "(median)");
+            for (size_t i = 0; i < table.size(); ++i) {
+                const Row& row = table[i];
+                auto [best, median] = best_and_median(row, &BenchResult::cpu_seconds);
+                auto [wall_best, wall_median] = best_and_median(row, &BenchResult::wall_seconds);
+                double rays = static_cast<double>(row.runs[0].rays) * 1e-6;
+                std::printf("%-12s %7d %6s %9.3f %9.3f %10.3f %10.3f %12.2f %12.2f\n", row.workload->scene, row.threads,
+                            row.embree ? "embree" : "bvh", best, median, wall_best, wall_median, rays / std::max(best, 1e-9),
+                            rays / std::max(median, 1e-9));
+                if (row.embree && backends.size() == 2) {
+                    auto [builtin_best, builtin_median] = best_and_median(table[i - 1], &BenchResult::cpu_seconds);
+                    std::printf("%-12s %d threads: built-in BVH at %.2fx Embree's speed by best, %.2fx by median\n",
+                                row.workload->scene, row.threads, best / std::max(builtin_best, 1e-9),
+                                median / std::max(builtin_median, 1e-9));
                 }
             }
         }

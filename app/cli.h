@@ -56,6 +56,7 @@ struct BenchOptions {
     bool generic = false;  ///< --generic: the unspecialised kernel
     std::string integrator = "books";  ///< the books' estimator by default: the workloads compare with their code
     std::string sampler = "random";
+    int repeat = 1;  ///< --repeat N: every row N times, in rounds, summarised by best and median CPU seconds
 };
 
 struct ErrorBenchCliOptions {

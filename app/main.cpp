@@ -101,6 +101,9 @@ int main(int argc, char** argv) {
     bench_cmd->add_flag("--generic", bench.generic, "Force the generic kernel, which runs every feature's code");
     bench_cmd->add_option("--integrator", bench.integrator, "Estimator: books (default: the books' own, as their code runs) or nee");
     bench_cmd->add_option("--sampler", bench.sampler, "Random numbers: random (default) or sobol");
+    bench_cmd->add_option("--repeat", bench.repeat,
+                          "Run every row N times, in rounds (all rows, then all again), and print each one's best and median CPU "
+                          "seconds: on a shared machine, compare those (default 1)");
     bench_cmd->add_option("--build", bench.build, "Instead: build a BVH over N random spheres, print seconds and bytes per primitive");
 
     ErrorBenchCliOptions error_bench;

@@ -223,14 +223,19 @@ TEST(Cli, StressPrintsATableWritesJsonAndChecksItsInput) {
 TEST(Cli, BenchTimesAWorkloadWritesJsonRowsAndChecksItsInput) {
     std::string json = temp_path("bench.json");
     std::remove(json.c_str());
-    GlintRun r = run_glint("bench --scenes cover --threads 1 --json " + json);
+    GlintRun r = run_glint("bench --scenes cover --threads 1 --repeat 2 --json " + json);
     ASSERT_EQ(r.status, 0) << r.out << r.err;
     EXPECT_NE(r.out.find("Mrays/cpu-s"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("2 runs each, best and median"), std::string::npos) << r.out;
     std::string text = read_file(json);
     for (const char* key : {"\"scene\": \"cover\"", "\"width\": 400", "\"height\": 225", "\"spp\": 16", "\"depth\": 50",
                             "\"threads\": 1", "\"accel\": \"bvh\"", "\"integrator\": \"books\"", "\"build_s\"", "\"wall_s\"",
-                            "\"cpu_s\"", "\"samples\": 1440000", "\"rays\"", "\"mrays_per_cpu_s\""})
+                            "\"cpu_s\"", "\"samples\": 1440000", "\"rays\"", "\"mrays_per_cpu_s\"", "\"run\": 1", "\"run\": 2"})
         EXPECT_NE(text.find(key), std::string::npos) << key << " in " << text;
+    // One row a run.
+    size_t rows = 0;
+    for (size_t at = text.find("\"scene\""); at != std::string::npos; at = text.find("\"scene\"", at + 1)) ++rows;
+    EXPECT_EQ(rows, 2u) << text;
     r = run_glint("bench --build 1000");
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_NE(r.out.find("bytes per primitive"), std::string::npos) << r.out;
@@ -241,6 +246,7 @@ TEST(Cli, BenchTimesAWorkloadWritesJsonRowsAndChecksItsInput) {
     if (!glint::embree_available()) expect_usage_error("bench --accel embree --json " + out, "--accel embree", out);
     expect_usage_error("bench --threads 0 --json " + out, "--threads", out);
     expect_usage_error("bench --build 0 --json " + out, "--build", out);
+    expect_usage_error("bench --scenes cover --repeat 0 --json " + out, "--repeat", out);
     expect_usage_error("bench --json /nonexistent/dir/b.json", "/nonexistent/dir/b.json", out);
 }
 
