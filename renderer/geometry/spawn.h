@@ -16,14 +16,15 @@ namespace glint {
     Vec3 offset = d * normal;
     if (dot(direction, normal) < 0.0f) offset = -offset;
     Vec3 po = p + offset;
-    // Round away from p, so that the rounding of the addition cannot undo the offset.
-    for (int i = 0; i < 3; ++i) {
-        if (offset[i] > 0.0f)
-            po[i] = next_float_up(po[i]);
-        else if (offset[i] < 0.0f)
-            po[i] = next_float_down(po[i]);
-    }
-    return po;
+    // Round away from p, so that the rounding of the addition cannot undo the offset: next_float_up() where
+    // the offset is positive, next_float_down() where negative. The three axes in one register, without a
+    // branch each: the offsets' signs follow the scattered directions, and those branches missed often.
+    F4 off(_mm_setr_ps(offset.x, offset.y, offset.z, 0.0f)), q(_mm_setr_ps(po.x, po.y, po.z, 0.0f));
+    F4 zero(0.0f);
+    F4 away = select(off > zero, next_float_up_wide(q), select(off < zero, next_float_down_wide(q), q));
+    alignas(16) float out[4];
+    away.store(out);
+    return Vec3(out[0], out[1], out[2]);
 }
 
 }  // namespace glint

@@ -4,6 +4,7 @@
 // 4th ed., section 6.8): a result computed with n roundings lies within gamma(n) |exact| of the exact value.
 
 #include "math/math.h"
+#include "math/simd.h"
 
 #include <bit>
 #include <cstdint>
@@ -34,6 +35,22 @@ inline float next_float_down(float v) {
     uint32_t bits = std::bit_cast<uint32_t>(v);
     bits = v > 0.0f ? bits - 1 : bits + 1;
     return std::bit_cast<float>(bits);
+}
+
+/// next_float_up() and next_float_down() per lane.
+template <class F>
+GLINT_HOT_INLINE F next_float_up_wide(F v) {
+    F zero(0.0f);
+    F w = select(v == zero, zero, v);
+    F stepped = int_add(w, select(w >= zero, F::int_splat(1), F::int_splat(-1)));
+    return select(v == F(infinity), v, stepped);
+}
+template <class F>
+GLINT_HOT_INLINE F next_float_down_wide(F v) {
+    F zero(0.0f);
+    F w = select(v == zero, F(-0.0f), v);
+    F stepped = int_add(w, select(w > zero, F::int_splat(-1), F::int_splat(1)));
+    return select(v == F(-infinity), v, stepped);
 }
 
 /// Componentwise |v|. std::fabs is one instruction (a sign mask); glm::abs compiles to compare and branch.

@@ -32,22 +32,6 @@ GLINT_HOT_INLINE void cos_sin_turn_wide(F u, F& cos_out, F& sin_out) {
     sin_out = bits_xor(sy, int_shift_left<30>(bits_and(k, F::int_splat(2))));
 }
 
-/// next_float_up() and next_float_down() per lane.
-template <class F>
-GLINT_HOT_INLINE F next_float_up_wide(F v) {
-    F zero(0.0f);
-    F w = select(v == zero, zero, v);
-    F stepped = int_add(w, select(w >= zero, F::int_splat(1), F::int_splat(-1)));
-    return select(v == F(infinity), v, stepped);
-}
-template <class F>
-GLINT_HOT_INLINE F next_float_down_wide(F v) {
-    F zero(0.0f);
-    F w = select(v == zero, F(-0.0f), v);
-    F stepped = int_add(w, select(w > zero, F::int_splat(-1), F::int_splat(1)));
-    return select(v == F(-infinity), v, stepped);
-}
-
 /// Paths at Lambertian surfaces, structure of arrays: per lane the unit normal facing the incoming ray, the
 /// point and its error bound, and the two numbers drawn for the direction (PathSampler::get2d).
 struct alignas(32) LambertianLanes {
