@@ -172,6 +172,50 @@ TEST(WideSampling, NextFloatStepsAsTheScalarOnes) {
     }
 }
 
+// offset_ray_origin() rounds each axis away from the point in one register; the reference here is the
+// plain loop it replaced, one axis at a time: the same bits for offsets of either sign and of zero (an
+// error bound of zero or a normal along an axis), at huge and tiny coordinates.
+TEST(Spawn, OffsetRayOriginRoundsEachAxisAsAPlainLoop) {
+    auto reference = [](Vec3 p, Vec3 error, Vec3 n, Vec3 dir) {
+        Vec3 offset = dot(abs(n), error) * n;
+        if (dot(dir, n) < 0.0f) offset = -offset;
+        Vec3 po = p + offset;
+        for (int i = 0; i < 3; ++i) {
+            if (offset[i] > 0.0f) po[i] = next_float_up(po[i]);
+            else if (offset[i] < 0.0f) po[i] = next_float_down(po[i]);
+        }
+        return po;
+    };
+    Rng rng(5, 9);
+    auto r = [&](float scale) { return (rng.next_float() - 0.5f) * scale; };
+    int rounded_up = 0, rounded_down = 0, kept = 0;
+    for (int i = 0; i < 20000; ++i) {
+        float scale = i % 3 == 0 ? 1e-30f : i % 3 == 1 ? 1.0f : 1e30f;
+        Vec3 p(r(scale), r(scale), r(scale));
+        Vec3 error = i % 5 == 0 ? Vec3(0.0f) : abs(Vec3(r(scale), r(scale), r(scale))) * 1e-6f;
+        Vec3 n = i % 7 == 0 ? Vec3(0.0f, i % 2 ? 1.0f : -1.0f, 0.0f) : Vec3(r(2.0f), r(2.0f), r(2.0f));
+        Vec3 dir(r(2.0f), r(2.0f), r(2.0f));
+        Vec3 got = offset_ray_origin(p, error, n, dir), want = reference(p, error, n, dir);
+        ASSERT_TRUE(same_bits(got, want)) << i;
+        for (int k = 0; k < 3; ++k) {
+            float moved = want[k] - (p + dot(abs(n), error) * n)[k];
+            rounded_up += moved > 0.0f, rounded_down += moved < 0.0f, kept += want[k] == p[k];
+        }
+    }
+    EXPECT_GT(rounded_up, 1000);  // every branch of the reference taken
+    EXPECT_GT(rounded_down, 1000);
+    EXPECT_GT(kept, 1000);
+}
+
+TEST(Math, NegateUnlessFlipsEverySignBitOrNone) {
+    const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+    for (Vec3 v : {Vec3(1.0f, -2.0f, 0.0f), Vec3(-0.0f, inf, -inf), Vec3(nan, -nan, 3e-45f)}) {
+        EXPECT_TRUE(same_bits(negate_unless(true, v), v));
+        EXPECT_TRUE(same_bits(negate_unless(false, v), -v));
+        EXPECT_FALSE(same_bits(negate_unless(false, v), v));
+    }
+}
+
 // LambertianLanes computes, per lane, the Lambertian direction safe_normalize(n + sample_uniform_sphere(u), n)
 // and offset_ray_origin() bit for bit, with the quarter turns of u.y, the poles of u.x (where n + the sample
 // can vanish and the normal stands in), normals along the axes and error bounds of zero.

@@ -32,7 +32,8 @@ struct SelfHitTracker {
     bool rehit_is_error = false;
     uint64_t count = 0;
     void on_hit(const Hit& hit) {
-        if (rehit_is_error && hit.instance == left_instance && hit.prim == left_prim) ++count;
+        // In arithmetic, not branches: whether the ray came back to what it left is random.
+        count += static_cast<uint64_t>(rehit_is_error & (hit.instance == left_instance) & (hit.prim == left_prim));
     }
     /// The ray leaves `hit` along `direction`; sp.n faces the incoming ray, so the new ray leaves through the
     /// outer side when it goes the way of the outward normal.
@@ -44,7 +45,7 @@ struct SelfHitTracker {
         left_instance = kind == SurfaceKind::medium ? no_hit_instance : hit.instance;
         left_prim = hit.prim;
         bool outward = (dot(direction, n) > 0.0f) == front_face;
-        rehit_is_error = kind == SurfaceKind::planar || (kind == SurfaceKind::closed && outward);
+        rehit_is_error = (kind == SurfaceKind::planar) | ((kind == SurfaceKind::closed) & outward);
     }
 };
 

@@ -6,6 +6,7 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -47,6 +48,13 @@ inline void set_component(Vec3& v, int i, float c) {
     std::memcpy(reinterpret_cast<char*>(&v) + sizeof(float) * static_cast<size_t>(i), &c, sizeof c);
 }
 inline float length_squared(Vec3 v) { return dot(v, v); }
+/// v where `keep`, else -v (each sign bit flipped: exactly what negation gives, zeros and NaNs included),
+/// without a branch: for a normal turned to face a ray, a side that half the rays take at random.
+inline Vec3 negate_unless(bool keep, Vec3 v) {
+    uint32_t flip = static_cast<uint32_t>(!keep) << 31;
+    auto f = [flip](float c) { return std::bit_cast<float>(std::bit_cast<uint32_t>(c) ^ flip); };
+    return Vec3(f(v.x), f(v.y), f(v.z));
+}
 inline float max_component(Vec3 v) { return std::fmax(v.x, std::fmax(v.y, v.z)); }
 inline float min_component(Vec3 v) { return std::fmin(v.x, std::fmin(v.y, v.z)); }
 inline float radians(float degrees) { return degrees * (pi / 180.0f); }

@@ -448,12 +448,17 @@ int CompiledScene::intersect_packet(const RayPacket& rays, Hit* const* hits) con
     const int found = (nearest.item >= F(0.0f)).bits();
     for (int m = found; m != 0; m &= m - 1) {
         const int lane = std::countr_zero(static_cast<unsigned>(m));
+        // A quad of the room (items 0..simd_width - 1) or a box: each field chosen in arithmetic, not by a
+        // branch, since which a ray meets is random.
         const int i = static_cast<int>(item[lane]);
-        if (i < simd_width)
-            *hits[lane] = {t[lane], box_scene_root, packet_quads[i].prim, Vec2(a[lane], b[lane]), 0, SurfaceKind::planar};
-        else
-            *hits[lane] = {t[lane], oriented_boxes.instance[i - simd_width], oriented_boxes.prim[i - simd_width], Vec2(0.0f),
-                          static_cast<uint8_t>(face[lane]), SurfaceKind::closed};
+        const bool quad = i < simd_width;
+        const int q = quad ? i : 0, box = quad ? 0 : i - simd_width;
+        *hits[lane] = {t[lane],
+                       quad ? box_scene_root : oriented_boxes.instance[box],
+                       quad ? packet_quads[q].prim : oriented_boxes.prim[box],
+                       Vec2(quad ? a[lane] : 0.0f, quad ? b[lane] : 0.0f),
+                       static_cast<uint8_t>(quad ? 0 : static_cast<int>(face[lane])),
+                       quad ? SurfaceKind::planar : SurfaceKind::closed};
     }
     return found;
 }

@@ -245,7 +245,7 @@ public:
         if constexpr ((K & kernel_feature::textures) != 0)
             sp.uv = Vec2(std::min(std::max(hit.uv.x, 0.0f), 1.0f), std::min(std::max(hit.uv.y, 0.0f), 1.0f));
         sp.front_face = dot(ray.direction, q->normal) < 0.0f;
-        sp.n = sp.front_face ? q->normal : -q->normal;
+        sp.n = negate_unless(sp.front_face, q->normal);
         return sp;
     }
     /// Whether the hit is inside a medium rather than on a surface.
