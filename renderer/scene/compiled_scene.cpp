@@ -448,17 +448,22 @@ int CompiledScene::intersect_packet(const RayPacket& rays, Hit* const* hits) con
     const int found = (nearest.item >= F(0.0f)).bits();
     for (int m = found; m != 0; m &= m - 1) {
         const int lane = std::countr_zero(static_cast<unsigned>(m));
-        // A quad of the room (items 0..simd_width - 1) or a box: each field chosen in arithmetic, not by a
-        // branch, since which a ray meets is random.
-        const int i = static_cast<int>(item[lane]);
-        const bool quad = i < simd_width;
-        const int q = quad ? i : 0, box = quad ? 0 : i - simd_width;
+        // A quad of the room (items 0..simd_width - 1) or a box: each field chosen with masks, both sides
+        // read (at index 0 for the other kind), since which a ray meets is random and GCC turns the
+        // conditional forms into branches.
+        const auto i = static_cast<uint32_t>(item[lane]);
+        const uint32_t box = 0u - static_cast<uint32_t>(i >= simd_width);  // all ones for a box
+        const uint32_t qi = i & ~box, bi = (i - simd_width) & box;
+        auto pick = [box](uint32_t quad_value, uint32_t box_value) { return (quad_value & ~box) | (box_value & box); };
+        auto quad_only = [box](float v) { return std::bit_cast<float>(std::bit_cast<uint32_t>(v) & ~box); };
+        auto box_only = [box](float v) { return std::bit_cast<float>(std::bit_cast<uint32_t>(v) & box); };  // +0 for a quad
+        constexpr SurfaceKind kinds[2] = {SurfaceKind::planar, SurfaceKind::closed};
         *hits[lane] = {t[lane],
-                       quad ? box_scene_root : oriented_boxes.instance[box],
-                       quad ? packet_quads[q].prim : oriented_boxes.prim[box],
-                       Vec2(quad ? a[lane] : 0.0f, quad ? b[lane] : 0.0f),
-                       static_cast<uint8_t>(quad ? 0 : static_cast<int>(face[lane])),
-                       quad ? SurfaceKind::planar : SurfaceKind::closed};
+                       pick(box_scene_root, oriented_boxes.instance[bi]),
+                       pick(packet_quads[qi].prim, oriented_boxes.prim[bi]),
+                       Vec2(quad_only(a[lane]), quad_only(b[lane])),
+                       static_cast<uint8_t>(static_cast<int>(box_only(face[lane]))),
+                       kinds[box & 1u]};
     }
     return found;
 }
