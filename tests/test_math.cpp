@@ -256,3 +256,24 @@ TEST(WideSampling, LambertianLanesScatterAndSpawnAsTheScalarCode) {
     }
     EXPECT_GT(fallbacks, 10);  // the fallback was met
 }
+
+// lookup() reads a register-sized table per lane by each lane's int32 index, its low bits only (the room's
+// quads are read this way, by the hit's item), the same for four lanes and for the widest register.
+template <class F>
+void check_lookup() {
+    constexpr int w = F::width;
+    alignas(32) float table[w], index[w], out[w];
+    for (int i = 0; i < w; ++i) table[i] = 1.5f * static_cast<float>(i) - 2.0f;
+    for (int round = 0; round < 3; ++round) {
+        for (int i = 0; i < w; ++i) index[i] = std::bit_cast<float>(static_cast<int32_t>((i * 5 + round * 3) % w + round * w * 4));
+        lookup(F::load(table), F::load(index)).store(out);
+        for (int i = 0; i < w; ++i) EXPECT_EQ(out[i], table[std::bit_cast<int32_t>(index[i]) % w]) << "lane " << i << " round " << round;
+    }
+    index[0] = std::bit_cast<float>(int32_t{-1});  // the item of no hit: the last entry
+    lookup(F::load(table), F::load(index)).store(out);
+    EXPECT_EQ(out[0], table[w - 1]);
+}
+TEST(Math, LookupReadsATableByEachLanesIndex) {
+    check_lookup<F4>();
+    check_lookup<WideF>();
+}

@@ -1,6 +1,7 @@
 #include "test_util.h"
 #include <cstring>
 
+#include "integrator/room_lanes.h"
 #include "render/render.h"
 #include "scene/builtin_scenes.h"
 
@@ -276,6 +277,63 @@ TEST(Kernels, StreamKernelTracesEverySampleAsTheSinglePathKernelDoes) {
                     if (depth > 1) {
                         EXPECT_GT(stream_stats.rays, static_cast<uint64_t>(end - begin)) << name;  // paths bounced
                     }
+                }
+            }
+    }
+}
+
+// The books' estimator in a room (trace_stream_room) keeps most paths' steps in SIMD lanes: the walls that are
+// Lambertian in a solid colour, shaded a register at a time, and every other hit a lane at a time. A room of
+// every kind of wall (a mirror, a black wall that absorbs, a checkered one, the light, the boxes) must give each
+// sample bit for bit what the one-path kernel gives, with the same rays and self-hits counted.
+TEST(Kernels, RoomLanesTraceEveryPathAsTheSinglePathKernelDoes) {
+    Scene s = *make_builtin_scene("cornell-box");
+    std::vector<uint32_t> quads;
+    for (uint32_t i = 0; i < s.groups[0].objects.size(); ++i)
+        if (std::holds_alternative<QuadShape>(s.groups[0].objects[i].shape)) quads.push_back(i);
+    ASSERT_GE(quads.size(), 6u);
+    Texture checker{TextureType::checker};
+    checker.scale = 0.02f;
+    checker.even = Color(0.9f);
+    checker.odd = Color(0.1f, 0.2f, 0.8f);
+    uint32_t checkered = s.add_material({MaterialType::lambertian, s.add_texture({"checker", checker, "", 1, 0})});
+    s.groups[0].objects[quads[0]].material = add_metal(s, Color(0.8f, 0.85f, 0.9f), 0.2f);  // the green wall
+    s.groups[0].objects[quads[3]].material = add_lambertian(s, Color(0.0f));  // the floor, black
+    for (bool textured : {false, true}) {
+        if (textured) s.groups[0].objects[quads[4]].material = checkered;  // the ceiling
+        CompiledScene c = compile_ok(s);
+        ASSERT_EQ(c.packet_ready(), simd_width >= 6);
+        if (!c.packet_ready()) GTEST_SKIP() << "the room's six quads are one block only with eight lanes";
+        const RoomQuads tables = RoomQuads::of(c);
+        int in_lanes = 0;
+        for (int i = 0; i < c.packet_quad_count; ++i) in_lanes += std::bit_cast<uint32_t>(tables.lanes_shaded[i]) != 0;
+        // The red wall, the floor, the back wall and (untextured) the ceiling; not the mirror or the light.
+        EXPECT_EQ(in_lanes, textured ? 3 : 4);
+        const int width = 20, height = 20;
+        Camera camera = make_camera(s.camera, width, height, c.render_origin);
+        std::vector<SampleStream::Pixel> pixels;
+        for (int y = 0; y < height; y += 3)
+            for (int x = 0; x < width; x += 2) pixels.push_back({static_cast<uint64_t>(y) * width + x, x, y});
+        for (SamplerKind kind : {SamplerKind::random, SamplerKind::sobol})
+            for (int depth : {1, 2, 50}) {
+                SampleStream stream{&camera, kind, 11, pixels.data(), 0, 5};
+                const int64_t end = static_cast<int64_t>(pixels.size()) * stream.count;
+                std::vector<Color> out(static_cast<size_t>(end));
+                PathStats stream_stats, single_stats;
+                const uint32_t mask = c.features.kernel_mask();
+                select_path_stream_kernel(mask, Integrator::books)(c, stream, 0, end, depth, &stream_stats, out.data());
+                for (int64_t j = 0; j < end; ++j) {
+                    const SampleStream::Pixel& p = pixels[static_cast<size_t>(j / stream.count)];
+                    PathSampler sampler(kind, stream.seed, p.index, static_cast<uint64_t>(j % stream.count));
+                    Ray ray = camera_ray(camera, p.x, p.y, sampler);
+                    Color single = select_path_kernel(mask, Integrator::books)(c, ray, depth, sampler, &single_stats);
+                    ASSERT_EQ(std::memcmp(&single, &out[static_cast<size_t>(j)], sizeof single), 0)
+                        << "item " << j << " depth " << depth << (textured ? " textured" : "");
+                }
+                EXPECT_EQ(stream_stats.rays, single_stats.rays) << depth;
+                EXPECT_EQ(stream_stats.self_hits, single_stats.self_hits);
+                if (depth == 50) {
+                    EXPECT_GT(stream_stats.rays, 3u * static_cast<uint64_t>(end));  // paths bounced
                 }
             }
     }

@@ -54,6 +54,12 @@ struct PacketHits {
     WideF t, item, a, b, face;
 };
 
+/// PacketHits stored, a float per lane: what a caller reads lane by lane (CompiledScene::packet_hit) or
+/// loads back into registers.
+struct alignas(32) PacketHitLanes {
+    float t[simd_width], item[simd_width], a[simd_width], b[simd_width], face[simd_width];
+};
+
 /// Narrows each lane's nearest hit by quad `q` in (0, hits.t), computing for every lane exactly what
 /// intersect_axis_quad_block() computes for the ray and the quad's lane (-ffp-contract=off: the same
 /// operations in the same order give the same bits); `item` names the quad in hits.item. A tie keeps the

@@ -4,6 +4,7 @@
 
 #include "geometry/spawn.h"
 #include "integrator/camera_lanes.h"
+#include "integrator/room_lanes.h"
 #include "integrator/path_tracer.h"
 #include "material/material.h"
 #include "math/wide_sampling.h"
@@ -31,9 +32,17 @@ struct SelfHitTracker {
     uint32_t left_instance = no_hit_instance, left_prim = 0;
     bool rehit_is_error = false;
     uint64_t count = 0;
-    void on_hit(const Hit& hit) {
+    void on_hit(const Hit& hit) { on_hit(hit.instance, hit.prim); }
+    /// on_hit() for a hit on primitive `prim` of `instance`.
+    void on_hit(uint32_t instance, uint32_t prim) {
         // In arithmetic, not branches: whether the ray came back to what it left is random.
-        count += static_cast<uint64_t>(rehit_is_error & (hit.instance == left_instance) & (hit.prim == left_prim));
+        count += static_cast<uint64_t>(rehit_is_error & (instance == left_instance) & (prim == left_prim));
+    }
+    /// on_leave() for a planar surface (prim of instance), where any return is an error, whatever the side.
+    void on_leave_planar(uint32_t instance, uint32_t prim) {
+        left_instance = instance;
+        left_prim = prim;
+        rehit_is_error = true;
     }
     /// The ray leaves `hit` along `direction`; sp.n faces the incoming ray, so the new ray leaves through the
     /// outer side when it goes the way of the outward normal.
@@ -83,7 +92,7 @@ struct BooksPath {
         begin_segment(sampler);
         return end_segment(scene, intersect(ray, &hit));
     }
-    /// trace() in two halves, for a caller that finds the hit itself (trace_stream_packet): before the
+    /// trace() in two halves, for a caller that finds the hit itself (trace_stream_room): before the
     /// intersection, and after it with whether `hit` holds one.
     GLINT_HOT_INLINE void begin_segment(PathSampler& sampler) { next_ray_key<K>(sampler, ray); }
     GLINT_HOT_INLINE bool end_segment(const CompiledScene& scene, bool found) {
@@ -96,7 +105,7 @@ struct BooksPath {
         return true;
     }
 
-    /// Ends the path at a light or an absorption, or turns it. With `packet` (trace_stream_packet, in a box
+    /// Ends the path at a light or an absorption, or turns it. With `packet` (trace_stream_room, in a box
     /// scene), it shades through shading_point_room, and at a Lambertian surface it stops once it has drawn
     /// the direction's two numbers: it sets the lane's row of `lanes`, keeps the shading point and the
     /// albedo in `deferred`, and returns true; the caller computes the direction and origin
@@ -438,24 +447,12 @@ void trace_stream_of(const CompiledScene& scene, Intersect&& intersect, const Sa
     }
 }
 
-/// Whether Path can leave a Lambertian scatter's arithmetic to its caller (BooksPath::scatter<true>).
-template <class Path>
-inline constexpr bool defers_lambertian = false;
-template <uint32_t K>
-inline constexpr bool defers_lambertian<BooksPath<K>> = true;
-/// Whether Path can leave its shadow rays to its caller (NeePath::scatter<true> with a DeferredShadow).
-template <class Path>
-inline constexpr bool defers_shadows = false;
-template <uint32_t K>
-inline constexpr bool defers_shadows<NeePath<K>> = true;
-
-/// Paths of type Path (BooksPath, NeePath) for a stream's items in a scene that intersect_packet() serves (packet_ready()),
-/// simd_width of them at a time, one a lane of a packet: each segment finds all their hits in one query,
-/// then shades and scatters them one by one (the books' Lambertian directions and spawns together, in
-/// LambertianLanes; next-event estimation's shadow rays together, in one occluded_packet query), and a
-/// finished path's lane takes the next item at once. Each
-/// path draws the numbers it would alone and meets the same hits, so out[] and the stats are bit for bit
-/// those of trace_stream_of. Precondition: max_depth > 0.
+/// Next-event estimation's paths (NeePath) for a stream's items in a scene that intersect_packet() serves
+/// (packet_ready()), simd_width of them at a time, one a lane of a packet: each segment finds all their hits
+/// in one query, then shades and scatters them one by one, their shadow rays tested together in one
+/// occluded_packet query, and a finished path's lane takes the next item at once. (The books' estimator has
+/// its own loop there, trace_stream_room.) Each path draws the numbers it would alone and meets the same
+/// hits, so out[] and the stats are bit for bit those of trace_stream_of. Precondition: max_depth > 0.
 template <class Path>
 void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream, int64_t begin, int64_t end, int max_depth,
                          PathStats* stats, Color* out) {
@@ -468,8 +465,6 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
     PathSampler sampler[W];
     int item[W];
     RayPacket rays{};  // lanes without a path hold zeros: whatever they compute is never read
-    LambertianLanes lanes{};
-    DeferredLambertian deferred[W];
     DeferredShadow shadow[W];
     RayPacket shadow_rays{};
     alignas(32) float shadow_t_max[W] = {};
@@ -498,51 +493,148 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
             path[lane].add_stats(max_depth, stats);
             if (!start(lane)) active &= ~(1 << lane);
         };
-        int lambertian = 0, shadowed = 0;
+        int shadowed = 0;
         for (int m = active; m != 0; m &= m - 1) {
             int lane = std::countr_zero(static_cast<unsigned>(m));
             Path& path_i = path[lane];
             if (path_i.end_segment(scene, (found >> lane) & 1)) {
-                if constexpr (defers_lambertian<Path>) {
-                    if (path_i.template scatter<true>(scene, resources, max_depth, sampler[lane], &lanes, lane, &deferred[lane])) {
-                        lambertian |= 1 << lane;
-                        continue;
-                    }
-                } else if constexpr (defers_shadows<Path>) {
-                    shadow[lane].pending = false;
-                    path_i.template scatter<true>(scene, resources, max_depth, sampler[lane], &shadow[lane]);
-                    if (shadow[lane].pending) {  // its radiance is not whole until the shadow ray is tested
-                        shadowed |= 1 << lane;
-                        shadow_rays.set(lane, shadow[lane].ray);
-                        shadow_t_max[lane] = shadow[lane].t_max;
-                        continue;
-                    }
-                } else {
-                    path_i.template scatter<true>(scene, resources, max_depth, sampler[lane]);
+                shadow[lane].pending = false;
+                path_i.template scatter<true>(scene, resources, max_depth, sampler[lane], &shadow[lane]);
+                if (shadow[lane].pending) {  // its radiance is not whole until the shadow ray is tested
+                    shadowed |= 1 << lane;
+                    shadow_rays.set(lane, shadow[lane].ray);
+                    shadow_t_max[lane] = shadow[lane].t_max;
+                    continue;
                 }
             }
             if (path_i.done) finish(lane);
         }
-        if constexpr (defers_shadows<Path>) {
-            if (shadowed == 0) continue;
-            // The shadow rays, a packet at a time; each unblocked one adds its light as scatter() would have.
-            int blocked = scene.occluded_packet(shadow_rays, shadow_t_max);
-            for (int m = shadowed; m != 0; m &= m - 1) {
-                int lane = std::countr_zero(static_cast<unsigned>(m));
-                if (!((blocked >> lane) & 1)) path[lane].radiance += shadow[lane].contribution;
-                if (path[lane].done) finish(lane);
+        if (shadowed == 0) continue;
+        // The shadow rays, a packet at a time; each unblocked one adds its light as scatter() would have.
+        int blocked = scene.occluded_packet(shadow_rays, shadow_t_max);
+        for (int m = shadowed; m != 0; m &= m - 1) {
+            int lane = std::countr_zero(static_cast<unsigned>(m));
+            if (!((blocked >> lane) & 1)) path[lane].radiance += shadow[lane].contribution;
+            if (path[lane].done) finish(lane);
+        }
+    }
+}
+
+/// The books' paths (BooksPath) for a stream's items in a scene that intersect_packet() serves
+/// (packet_ready()), simd_width of them at a time as trace_stream_packet steps NeePath's, with the commonest
+/// step of a room in registers (room_lanes.h): a lane whose ray meets a quad of the room that RoomQuads
+/// shades in lanes (Lambertian, a solid colour) is shaded, scattered, spawned and weighted a register at a
+/// time, its ray and throughput kept in the packet's lanes rather than in its BooksPath; only its two
+/// numbers, its self-hit bookkeeping and its depth are taken a lane at a time. Every other lane (a box, a
+/// light, a ray that leaves, another material) takes BooksPath's own steps, its Lambertian direction and
+/// spawn computed with the others' (LambertianLanes). Each path draws the same numbers and computes the
+/// same operations as alone, so out[] and the stats are bit for bit those of trace_stream_of.
+/// Precondition: max_depth > 0.
+template <uint32_t K>
+void trace_stream_room(const CompiledScene& scene, const SampleStream& stream, int64_t begin, int64_t end, int max_depth,
+                       PathStats* stats, Color* out) {
+    using Path = BooksPath<K>;
+    using F = WideF;
+    constexpr int W = simd_width;
+    const int n = static_cast<int>(end - begin);
+    TextureResources resources = scene.texture_resources();
+    CameraRayQueue camera(stream, begin, end);
+    const RoomQuads quads = RoomQuads::of(scene);
+    int next = 0;
+    Path path[W];
+    PathSampler sampler[W];
+    int item[W];
+    // Each lane's ray and throughput: here, not in path[lane] (which holds them only during its own steps).
+    RayPacket rays{};
+    alignas(32) float throughput[3][W] = {};
+    LambertianLanes lanes{};
+    DeferredLambertian deferred[W];
+    PacketHitLanes hits;
+    auto start = [&](int lane) {
+        if (next == n) return false;
+        path[lane] = Path{};
+        camera.next(&path[lane].ray, &sampler[lane]);
+        rays.set(lane, path[lane].ray);
+        throughput[0][lane] = throughput[1][lane] = throughput[2][lane] = 1.0f;
+        item[lane] = next++;
+        return true;
+    };
+    auto to_path = [&](int lane) {
+        Path& p = path[lane];
+        p.ray.origin = Vec3(rays.ox[lane], rays.oy[lane], rays.oz[lane]);
+        p.ray.direction = Vec3(rays.dx[lane], rays.dy[lane], rays.dz[lane]);
+        p.throughput = Color(throughput[0][lane], throughput[1][lane], throughput[2][lane]);
+    };
+    auto from_path = [&](int lane) {
+        rays.set(lane, path[lane].ray);
+        for (int c = 0; c < 3; ++c) throughput[c][lane] = path[lane].throughput[c];
+    };
+    int active = 0;
+    for (int lane = 0; lane < W; ++lane)
+        if (start(lane)) active |= 1 << lane;
+    while (active != 0) {
+        for (int m = active; m != 0; m &= m - 1) {
+            const int lane = std::countr_zero(static_cast<unsigned>(m));
+            path[lane].begin_segment(sampler[lane]);
+        }
+        const int found = scene.nearest_packet_hits(rays, &hits);
+        F index;
+        const typename F::Mask fast_mask = quads.fast_lanes(hits, &index);
+        const int fast = fast_mask.bits() & active;
+        // A finished path hands its lane to the next item.
+        auto finish = [&](int lane) {
+            out[item[lane]] = path[lane].radiance;
+            path[lane].add_stats(max_depth, stats);
+            if (!start(lane)) active &= ~(1 << lane);
+        };
+        // The other lanes, a lane at a time.
+        int lambertian = 0;
+        for (int m = active & ~fast; m != 0; m &= m - 1) {
+            const int lane = std::countr_zero(static_cast<unsigned>(m));
+            Path& p = path[lane];
+            to_path(lane);
+            const bool hit = (found >> lane) & 1;
+            if (hit) p.hit = scene.packet_hit(hits, lane);
+            if (p.end_segment(scene, hit) &&
+                p.template scatter<true>(scene, resources, max_depth, sampler[lane], &lanes, lane, &deferred[lane])) {
+                lambertian |= 1 << lane;
+                continue;
+            }
+            if (p.done) finish(lane);
+            else from_path(lane);
+        }
+        if ((fast | lambertian) == 0) continue;
+        // The lanes on the room's quads: their self-hit check and their two numbers, then their shading.
+        for (int m = fast; m != 0; m &= m - 1) {
+            const int lane = std::countr_zero(static_cast<unsigned>(m));
+            Path& p = path[lane];
+            p.self_hits.on_hit(scene.box_scene_root, quads.prim[static_cast<int>(hits.item[lane])]);
+            sampler[lane].start_dimension(sample_dimension::at(p.depth, sample_dimension::scatter));
+            const Vec2 u = sampler[lane].get2d();  // sample_scatter's draw
+            lanes.ux[lane] = u.x, lanes.uy[lane] = u.y;
+        }
+        if (fast) quads.shade(rays, hits, fast_mask, index, lanes);
+        lanes.scatter_and_spawn();
+        if (fast) {
+            const int absorbed = quads.weigh_and_turn(lanes, fast_mask, index, throughput, rays);
+            for (int m = fast; m != 0; m &= m - 1) {
+                const int lane = std::countr_zero(static_cast<unsigned>(m));
+                Path& p = path[lane];
+                if ((absorbed >> lane) & 1) {
+                    p.done = true;
+                } else {
+                    p.self_hits.on_leave_planar(scene.box_scene_root, quads.prim[static_cast<int>(hits.item[lane])]);
+                    if (++p.depth >= max_depth) p.done = true;
+                }
+                if (p.done) finish(lane);
             }
         }
-        if constexpr (defers_lambertian<Path>) {
-            if (lambertian == 0) continue;
-            // The Lambertian lanes' directions and origins, a register at a time.
-            lanes.scatter_and_spawn();
-            for (int m = lambertian; m != 0; m &= m - 1) {
-                int lane = std::countr_zero(static_cast<unsigned>(m));
-                path[lane].finish_lambertian(scene, deferred[lane], lanes.normal(lane), lanes.direction(lane), lanes.origin(lane),
-                                             max_depth);
-                if (path[lane].done) finish(lane);
-            }
+        for (int m = lambertian; m != 0; m &= m - 1) {
+            const int lane = std::countr_zero(static_cast<unsigned>(m));
+            Path& p = path[lane];
+            p.finish_lambertian(scene, deferred[lane], lanes.normal(lane), lanes.direction(lane), lanes.origin(lane), max_depth);
+            if (p.done) finish(lane);
+            else from_path(lane);
         }
     }
 }

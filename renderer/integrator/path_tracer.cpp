@@ -12,7 +12,8 @@ namespace {
 template <uint32_t K>
 struct BvhKernel {
     // A box scene whose rays all meet the same quads and boxes (CompiledScene::packet_ready) traces its paths
-    // a packet at a time; kernels with media or motion (the generic one among them) keep to their own loop.
+    // a packet at a time (trace_stream_room, trace_stream_packet); kernels with media or motion (the generic
+    // one among them) keep to their own loop.
     static constexpr bool packets =
         (K & kernel_feature::transforms) != 0 && (K & (kernel_feature::media | kernel_feature::motion)) == 0;
     static Color trace(const CompiledScene& scene, Ray ray, int max_depth, PathSampler& sampler, PathStats* stats) {
@@ -23,8 +24,7 @@ struct BvhKernel {
     static void trace_stream(const CompiledScene& scene, const SampleStream& stream, int64_t begin, int64_t end, int max_depth,
                              PathStats* stats, Color* out) {
         if constexpr (packets)
-            if (scene.packet_ready() && max_depth > 0)
-                return trace_stream_packet<BooksPath<K>>(scene, stream, begin, end, max_depth, stats, out);
+            if (scene.packet_ready() && max_depth > 0) return trace_stream_room<K>(scene, stream, begin, end, max_depth, stats, out);
         trace_stream_with<K>(
             scene, [&](const Ray& r, Hit* hit) { return scene.intersect_kernel<K>(r, 0.0f, infinity, hit); }, stream,
             begin, end, max_depth, stats, out);
@@ -33,7 +33,7 @@ struct BvhKernel {
                                  int max_depth, PathStats* stats, Color* out) {
         if constexpr (packets)
             if (scene.packet_ready() && max_depth > 0) {
-                if (scene.lights.empty()) return trace_stream_packet<BooksPath<K>>(scene, stream, begin, end, max_depth, stats, out);
+                if (scene.lights.empty()) return trace_stream_room<K>(scene, stream, begin, end, max_depth, stats, out);
                 return trace_stream_packet<NeePath<K>>(scene, stream, begin, end, max_depth, stats, out);
             }
         trace_stream_nee_with<K>(

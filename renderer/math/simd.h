@@ -93,6 +93,20 @@ inline F4 int_add(F4 a, F4 b) { return _mm_castsi128_ps(_mm_add_epi32(_mm_castps
 inline Mask4 int_equal(F4 a, F4 b) { return _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_castps_si128(a.v), _mm_castps_si128(b.v))); }
 template <int n>
 inline F4 int_shift_left(F4 a) { return _mm_castsi128_ps(_mm_slli_epi32(_mm_castps_si128(a.v), n)); }
+/// A table of four floats read per lane: lane i of the result is table[index_i & 3], index_i being lane i's
+/// bits as an int32 (truncate_to_int). One vpermilps with AVX; lane by lane without.
+inline F4 lookup(F4 table, F4 index) {
+#ifdef __AVX__
+    return _mm_permutevar_ps(table.v, _mm_castps_si128(index.v));
+#else
+    alignas(16) float t[4], out[4];
+    alignas(16) int32_t i[4];
+    table.store(t);
+    _mm_store_si128(reinterpret_cast<__m128i*>(i), _mm_castps_si128(index.v));
+    for (int k = 0; k < 4; ++k) out[k] = t[i[k] & 3];
+    return F4::load(out);
+#endif
+}
 
 #ifdef __AVX2__
 struct Mask8 {
@@ -152,6 +166,8 @@ inline F8 int_add(F8 a, F8 b) { return _mm256_castsi256_ps(_mm256_add_epi32(_mm2
 inline Mask8 int_equal(F8 a, F8 b) { return _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_castps_si256(a.v), _mm256_castps_si256(b.v))); }
 template <int n>
 inline F8 int_shift_left(F8 a) { return _mm256_castsi256_ps(_mm256_slli_epi32(_mm256_castps_si256(a.v), n)); }
+/// lookup() for eight: table[index_i & 7] per lane, one vpermps.
+inline F8 lookup(F8 table, F8 index) { return _mm256_permutevar8x32_ps(table.v, _mm256_castps_si256(index.v)); }
 #endif
 
 /// The widest register this build has: F8 with AVX2, else F4 (GLINT_FORCE_BVH4 keeps F4 on AVX2, to measure

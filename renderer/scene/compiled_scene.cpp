@@ -440,30 +440,20 @@ int CompiledScene::intersect_packet(const RayPacket& rays, Hit* hits) const {
     return intersect_packet(rays, lanes);
 }
 
-int CompiledScene::intersect_packet(const RayPacket& rays, Hit* const* hits) const {
+int CompiledScene::nearest_packet_hits(const RayPacket& rays, PacketHitLanes* out) const {
     using F = WideF;
     PacketHits nearest = nearest_in_packet(*this, rays, F(infinity));
-    alignas(32) float t[simd_width], item[simd_width], a[simd_width], b[simd_width], face[simd_width];
-    nearest.t.store(t), nearest.item.store(item), nearest.a.store(a), nearest.b.store(b), nearest.face.store(face);
-    const int found = (nearest.item >= F(0.0f)).bits();
+    nearest.t.store(out->t), nearest.item.store(out->item), nearest.a.store(out->a), nearest.b.store(out->b);
+    nearest.face.store(out->face);
+    return (nearest.item >= F(0.0f)).bits();
+}
+
+int CompiledScene::intersect_packet(const RayPacket& rays, Hit* const* hits) const {
+    PacketHitLanes h;
+    const int found = nearest_packet_hits(rays, &h);
     for (int m = found; m != 0; m &= m - 1) {
         const int lane = std::countr_zero(static_cast<unsigned>(m));
-        // A quad of the room (items 0..simd_width - 1) or a box: each field chosen with masks, both sides
-        // read (at index 0 for the other kind), since which a ray meets is random and GCC turns the
-        // conditional forms into branches.
-        const auto i = static_cast<uint32_t>(item[lane]);
-        const uint32_t box = 0u - static_cast<uint32_t>(i >= simd_width);  // all ones for a box
-        const uint32_t qi = i & ~box, bi = (i - simd_width) & box;
-        auto pick = [box](uint32_t quad_value, uint32_t box_value) { return (quad_value & ~box) | (box_value & box); };
-        auto quad_only = [box](float v) { return std::bit_cast<float>(std::bit_cast<uint32_t>(v) & ~box); };
-        auto box_only = [box](float v) { return std::bit_cast<float>(std::bit_cast<uint32_t>(v) & box); };  // +0 for a quad
-        constexpr SurfaceKind kinds[2] = {SurfaceKind::planar, SurfaceKind::closed};
-        *hits[lane] = {t[lane],
-                       pick(box_scene_root, oriented_boxes.instance[bi]),
-                       pick(packet_quads[qi].prim, oriented_boxes.prim[bi]),
-                       Vec2(quad_only(a[lane]), quad_only(b[lane])),
-                       static_cast<uint8_t>(static_cast<int>(box_only(face[lane]))),
-                       kinds[box & 1u]};
+        *hits[lane] = packet_hit(h, lane);
     }
     return found;
 }

@@ -190,6 +190,30 @@ public:
     int intersect_packet(const RayPacket& rays, Hit* hits) const;
     /// intersect_packet writing lane i's hit to *hits[i], wherever the caller keeps it.
     int intersect_packet(const RayPacket& rays, Hit* const* hits) const;
+    /// intersect_packet's hits as the packet test leaves them, a float per lane (what was hit is `item`: a
+    /// quad of the room below simd_width, else box item - simd_width), for a caller that reads most lanes in
+    /// registers and makes a Hit of a few (packet_hit). Returns the lanes with a hit.
+    int nearest_packet_hits(const RayPacket& rays, PacketHitLanes* out) const;
+    /// Lane `lane`'s hit of nearest_packet_hits(), exactly the Hit intersect_packet() gives. Precondition:
+    /// the lane has one.
+    Hit packet_hit(const PacketHitLanes& h, int lane) const {
+        // A quad of the room (items 0..simd_width - 1) or a box: each field chosen with masks, both sides
+        // read (at index 0 for the other kind), since which a ray meets is random and GCC turns the
+        // conditional forms into branches.
+        const auto i = static_cast<uint32_t>(h.item[lane]);
+        const uint32_t box = 0u - static_cast<uint32_t>(i >= simd_width);  // all ones for a box
+        const uint32_t qi = i & ~box, bi = (i - simd_width) & box;
+        auto pick = [box](uint32_t quad_value, uint32_t box_value) { return (quad_value & ~box) | (box_value & box); };
+        auto quad_only = [box](float v) { return std::bit_cast<float>(std::bit_cast<uint32_t>(v) & ~box); };
+        auto box_only = [box](float v) { return std::bit_cast<float>(std::bit_cast<uint32_t>(v) & box); };  // +0 for a quad
+        constexpr SurfaceKind kinds[2] = {SurfaceKind::planar, SurfaceKind::closed};
+        return {h.t[lane],
+                pick(box_scene_root, oriented_boxes.instance[bi]),
+                pick(packet_quads[qi].prim, oriented_boxes.prim[bi]),
+                Vec2(quad_only(h.a[lane]), quad_only(h.b[lane])),
+                static_cast<uint8_t>(static_cast<int>(box_only(h.face[lane]))),
+                kinds[box & 1u]};
+    }
     /// For a scene packet_ready(): which of the packet's rays (bits) meet a surface in (0, t_max[lane]):
     /// for each lane, exactly whether transmittance_kernel() of the ray alone is 0 (such scenes have no
     /// media, so it is otherwise 1), with every kernel that compiles in transforms. Shadow rays, simd_width
