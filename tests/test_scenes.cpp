@@ -304,11 +304,12 @@ TEST(Kernels, RoomLanesTraceEveryPathAsTheSinglePathKernelDoes) {
         CompiledScene c = compile_ok(s);
         ASSERT_EQ(c.packet_ready(), simd_width >= 6);
         if (!c.packet_ready()) GTEST_SKIP() << "the room's six quads are one block only with eight lanes";
-        const RoomQuads tables = RoomQuads::of(c);
+        const RoomLanes tables = RoomLanes::of(c);
         int in_lanes = 0;
-        for (int i = 0; i < c.packet_quad_count; ++i) in_lanes += std::bit_cast<uint32_t>(tables.lanes_shaded[i]) != 0;
+        for (int i = 0; i < c.packet_quad_count; ++i) in_lanes += std::bit_cast<uint32_t>(tables.quad_shaded[i]) != 0;
         // The red wall, the floor, the back wall and (untextured) the ceiling; not the mirror or the light.
         EXPECT_EQ(in_lanes, textured ? 3 : 4);
+        EXPECT_NE(std::bit_cast<uint32_t>(tables.box_shaded[0]) & std::bit_cast<uint32_t>(tables.box_shaded[1]), 0u);
         const int width = 20, height = 20;
         Camera camera = make_camera(s.camera, width, height, c.render_origin);
         std::vector<SampleStream::Pixel> pixels;

@@ -38,11 +38,12 @@ struct SelfHitTracker {
         // In arithmetic, not branches: whether the ray came back to what it left is random.
         count += static_cast<uint64_t>(rehit_is_error & (instance == left_instance) & (prim == left_prim));
     }
-    /// on_leave() for a planar surface (prim of instance), where any return is an error, whatever the side.
-    void on_leave_planar(uint32_t instance, uint32_t prim) {
+    /// on_leave() with what it decides given: the surface left (prim of instance, not a medium) and whether
+    /// coming back to it would be an error.
+    void on_leave_to(uint32_t instance, uint32_t prim, bool rehit_error) {
         left_instance = instance;
         left_prim = prim;
-        rehit_is_error = true;
+        rehit_is_error = rehit_error;
     }
     /// The ray leaves `hit` along `direction`; sp.n faces the incoming ray, so the new ray leaves through the
     /// outer side when it goes the way of the outward normal.
@@ -522,24 +523,25 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
 
 /// The books' paths (BooksPath) for a stream's items in a scene that intersect_packet() serves
 /// (packet_ready()), simd_width of them at a time as trace_stream_packet steps NeePath's, with the commonest
-/// step of a room in registers (room_lanes.h): a lane whose ray meets a quad of the room that RoomQuads
-/// shades in lanes (Lambertian, a solid colour) is shaded, scattered, spawned and weighted a register at a
+/// steps of a room in registers (room_lanes.h): a lane whose ray meets a quad or a box of the room that
+/// RoomLanes shades (Lambertian, a solid colour) is shaded, scattered, spawned and weighted a register at a
 /// time, its ray and throughput kept in the packet's lanes rather than in its BooksPath; only its two
-/// numbers, its self-hit bookkeeping and its depth are taken a lane at a time. Every other lane (a box, a
-/// light, a ray that leaves, another material) takes BooksPath's own steps, its Lambertian direction and
-/// spawn computed with the others' (LambertianLanes). Each path draws the same numbers and computes the
-/// same operations as alone, so out[] and the stats are bit for bit those of trace_stream_of.
+/// numbers, its self-hit bookkeeping and its depth are taken a lane at a time. Every other lane (a light, a
+/// ray that leaves, another material) takes BooksPath's own steps, its Lambertian direction and spawn
+/// computed with the others' (LambertianLanes). Each path draws the same numbers and computes the same
+/// operations as alone, so out[] and the stats are bit for bit those of trace_stream_of.
 /// Precondition: max_depth > 0.
 template <uint32_t K>
 void trace_stream_room(const CompiledScene& scene, const SampleStream& stream, int64_t begin, int64_t end, int max_depth,
                        PathStats* stats, Color* out) {
     using Path = BooksPath<K>;
     using F = WideF;
+    using Mask = typename F::Mask;
     constexpr int W = simd_width;
     const int n = static_cast<int>(end - begin);
     TextureResources resources = scene.texture_resources();
     CameraRayQueue camera(stream, begin, end);
-    const RoomQuads quads = RoomQuads::of(scene);
+    const RoomLanes room = RoomLanes::of(scene);
     int next = 0;
     Path path[W];
     PathSampler sampler[W];
@@ -579,8 +581,10 @@ void trace_stream_room(const CompiledScene& scene, const SampleStream& stream, i
         }
         const int found = scene.nearest_packet_hits(rays, &hits);
         F index;
-        const typename F::Mask fast_mask = quads.fast_lanes(hits, &index);
-        const int fast = fast_mask.bits() & active;
+        Mask quad_mask, box_mask;
+        room.classify(hits, &index, &quad_mask, &box_mask);
+        const int on_box = box_mask.bits() & active;
+        const int shaded = (quad_mask.bits() & active) | on_box;
         // A finished path hands its lane to the next item.
         auto finish = [&](int lane) {
             out[item[lane]] = path[lane].radiance;
@@ -589,7 +593,7 @@ void trace_stream_room(const CompiledScene& scene, const SampleStream& stream, i
         };
         // The other lanes, a lane at a time.
         int lambertian = 0;
-        for (int m = active & ~fast; m != 0; m &= m - 1) {
+        for (int m = active & ~shaded; m != 0; m &= m - 1) {
             const int lane = std::countr_zero(static_cast<unsigned>(m));
             Path& p = path[lane];
             to_path(lane);
@@ -603,27 +607,32 @@ void trace_stream_room(const CompiledScene& scene, const SampleStream& stream, i
             if (p.done) finish(lane);
             else from_path(lane);
         }
-        if ((fast | lambertian) == 0) continue;
-        // The lanes on the room's quads: their self-hit check and their two numbers, then their shading.
-        for (int m = fast; m != 0; m &= m - 1) {
+        if ((shaded | lambertian) == 0) continue;
+        // The lanes shaded in registers: their self-hit checks and their two numbers, then their shading.
+        for (int m = shaded; m != 0; m &= m - 1) {
             const int lane = std::countr_zero(static_cast<unsigned>(m));
-            Path& p = path[lane];
-            p.self_hits.on_hit(scene.box_scene_root, quads.prim[static_cast<int>(hits.item[lane])]);
-            sampler[lane].start_dimension(sample_dimension::at(p.depth, sample_dimension::scatter));
+            const int i = static_cast<int>(hits.item[lane]);
+            path[lane].self_hits.on_hit(room.item_instance[i], room.item_prim[i]);
+            sampler[lane].start_dimension(sample_dimension::at(path[lane].depth, sample_dimension::scatter));
             const Vec2 u = sampler[lane].get2d();  // sample_scatter's draw
             lanes.ux[lane] = u.x, lanes.uy[lane] = u.y;
         }
-        if (fast) quads.shade(rays, hits, fast_mask, index, lanes);
+        Mask front = quad_mask;
+        if (shaded) front = room.shade(rays, hits, index, quad_mask, box_mask, on_box != 0, lanes);
         lanes.scatter_and_spawn();
-        if (fast) {
-            const int absorbed = quads.weigh_and_turn(lanes, fast_mask, index, throughput, rays);
-            for (int m = fast; m != 0; m &= m - 1) {
+        if (shaded) {
+            int outward;
+            const int absorbed = room.weigh_and_turn(lanes, index, quad_mask, box_mask, front, throughput, rays, &outward);
+            for (int m = shaded; m != 0; m &= m - 1) {
                 const int lane = std::countr_zero(static_cast<unsigned>(m));
                 Path& p = path[lane];
                 if ((absorbed >> lane) & 1) {
                     p.done = true;
                 } else {
-                    p.self_hits.on_leave_planar(scene.box_scene_root, quads.prim[static_cast<int>(hits.item[lane])]);
+                    // A quad is planar: any return is an error. A box is closed: a return through its outer side.
+                    const int i = static_cast<int>(hits.item[lane]);
+                    const bool rehit_error = ((~on_box | outward) >> lane) & 1;
+                    p.self_hits.on_leave_to(room.item_instance[i], room.item_prim[i], rehit_error);
                     if (++p.depth >= max_depth) p.done = true;
                 }
                 if (p.done) finish(lane);

@@ -24,6 +24,7 @@ namespace glint {
 /// Lane masks: all bits set where true.
 struct Mask4 {
     __m128 v;
+    Mask4() = default;
     Mask4(__m128 x) : v(x) {}
     friend Mask4 operator&(Mask4 a, Mask4 b) { return _mm_and_ps(a.v, b.v); }
     friend Mask4 operator|(Mask4 a, Mask4 b) { return _mm_or_ps(a.v, b.v); }
@@ -108,9 +109,22 @@ inline F4 lookup(F4 table, F4 index) {
 #endif
 }
 
+/// base[index_i] per lane, index_i being lane i's bits as an int32 (every one must be in bounds): one
+/// vgatherdps with AVX2, lane by lane without.
+inline F4 gather(const float* base, F4 index) {
+#ifdef __AVX2__
+    return _mm_i32gather_ps(base, _mm_castps_si128(index.v), 4);
+#else
+    alignas(16) int32_t i[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(i), _mm_castps_si128(index.v));
+    return _mm_setr_ps(base[i[0]], base[i[1]], base[i[2]], base[i[3]]);
+#endif
+}
+
 #ifdef __AVX2__
 struct Mask8 {
     __m256 v;
+    Mask8() = default;
     Mask8(__m256 x) : v(x) {}
     friend Mask8 operator&(Mask8 a, Mask8 b) { return _mm256_and_ps(a.v, b.v); }
     friend Mask8 operator|(Mask8 a, Mask8 b) { return _mm256_or_ps(a.v, b.v); }
@@ -168,6 +182,8 @@ template <int n>
 inline F8 int_shift_left(F8 a) { return _mm256_castsi256_ps(_mm256_slli_epi32(_mm256_castps_si256(a.v), n)); }
 /// lookup() for eight: table[index_i & 7] per lane, one vpermps.
 inline F8 lookup(F8 table, F8 index) { return _mm256_permutevar8x32_ps(table.v, _mm256_castps_si256(index.v)); }
+/// base[index_i] per lane, index_i being lane i's bits as an int32 (every one must be in bounds).
+inline F8 gather(const float* base, F8 index) { return _mm256_i32gather_ps(base, _mm256_castps_si256(index.v), 4); }
 #endif
 
 /// The widest register this build has: F8 with AVX2, else F4 (GLINT_FORCE_BVH4 keeps F4 on AVX2, to measure
