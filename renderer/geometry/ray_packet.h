@@ -63,30 +63,46 @@ struct alignas(32) PacketHitLanes {
 /// Narrows each lane's nearest hit by quad `q` in (0, hits.t), computing for every lane exactly what
 /// intersect_axis_quad_block() computes for the ray and the quad's lane (-ffp-contract=off: the same
 /// operations in the same order give the same bits); `item` names the quad in hits.item. A tie keeps the
-/// earlier hit, as a block's lowest lane wins one.
+/// earlier hit, as a block's lowest lane wins one. The quad's axes (q.axis, q.a_axis, q.b_axis) are the
+/// template's: each component read is a register, not an index into them.
+template <int axis, int a_axis, int b_axis>
 GLINT_HOT_INLINE void intersect_packet_quad(const PacketQuad& q, const V3<WideF>& o, const V3<WideF>& d,
                                             WideF parallel_bound, float item, PacketHits& hits) {
     using F = WideF;
     using Mask = typename F::Mask;
-    const F oc[3] = {o.x, o.y, o.z}, dc[3] = {d.x, d.y, d.z};
+    auto pick = [](const V3<F>& v, int c) { return c == 0 ? v.x : c == 1 ? v.y : v.z; };
     F n(q.n);
-    F denom = n * dc[q.axis];
+    F denom = n * pick(d, axis);
     Mask parallel = denom * denom < parallel_bound;
-    F to_q = F(q.q) - oc[q.axis];
+    F to_q = F(q.q) - pick(o, axis);
     F num = n * to_q;
     Mask certain = abs(num) > F(gamma_bound(4)) * (F(q.abs_n) * abs(to_q));
     F th = num / denom;
     // th < hits.t stands for the block's th < t_max and its nearest-lane choice together.
     Mask ok = ~parallel & certain & (th > F(0.0f)) & (th < hits.t);
     F w(q.w);
-    F a = w * (((oc[q.a_axis] + th * dc[q.a_axis]) - F(q.corner[q.a_axis])) * F(q.a_coef));
-    F b = w * (F(q.b_coef) * ((oc[q.b_axis] + th * dc[q.b_axis]) - F(q.corner[q.b_axis])));
+    F a = w * (((pick(o, a_axis) + th * pick(d, a_axis)) - F(q.corner[a_axis])) * F(q.a_coef));
+    F b = w * (F(q.b_coef) * ((pick(o, b_axis) + th * pick(d, b_axis)) - F(q.corner[b_axis])));
     F lo(-quad_edge_margin), hi(1.0f + quad_edge_margin);
     Mask take = ok & ~((a < lo) | (a > hi) | (b < lo) | (b > hi));
     hits.t = select(take, th, hits.t);
     hits.a = select(take, a, hits.a);
     hits.b = select(take, b, hits.b);
     hits.item = select(take, F(item), hits.item);
+}
+
+/// intersect_packet_quad for any quad: one of the six orders of axes, chosen by a jump that repeats from
+/// packet to packet (a room's quads come in the same order each time).
+GLINT_HOT_INLINE void intersect_packet_quad(const PacketQuad& q, const V3<WideF>& o, const V3<WideF>& d,
+                                            WideF parallel_bound, float item, PacketHits& hits) {
+    switch (q.axis * 3 + q.a_axis) {
+        case 0 * 3 + 1: return intersect_packet_quad<0, 1, 2>(q, o, d, parallel_bound, item, hits);
+        case 0 * 3 + 2: return intersect_packet_quad<0, 2, 1>(q, o, d, parallel_bound, item, hits);
+        case 1 * 3 + 0: return intersect_packet_quad<1, 0, 2>(q, o, d, parallel_bound, item, hits);
+        case 1 * 3 + 2: return intersect_packet_quad<1, 2, 0>(q, o, d, parallel_bound, item, hits);
+        case 2 * 3 + 0: return intersect_packet_quad<2, 0, 1>(q, o, d, parallel_bound, item, hits);
+        default: return intersect_packet_quad<2, 1, 0>(q, o, d, parallel_bound, item, hits);
+    }
 }
 
 /// Narrows each lane's nearest hit by lane `box` of `k`, tested against `t_max` (the distances the room's

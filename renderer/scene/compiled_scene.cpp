@@ -821,7 +821,12 @@ private:
             const QuadBlock& block = room.quad_blocks[room.bvh.root.index];
             if (!block.axis_aligned) return;
             for (int lane = 0; lane < simd_width; ++lane)
-                if (block.prim[lane] != ~0u) m_out.packet_quads[count++] = PacketQuad::of(block, lane);
+                if (block.prim[lane] != ~0u) {
+                    PacketQuad q = PacketQuad::of(block, lane);
+                    // The packet test is compiled per order of the three axes (intersect_packet_quad).
+                    if (q.axis == q.a_axis || q.axis == q.b_axis || q.a_axis == q.b_axis) return;
+                    m_out.packet_quads[count++] = q;
+                }
         } else if (room.bvh.root.kind != wide_empty) {
             return;
         }
