@@ -282,8 +282,9 @@ TEST(Kernels, StreamKernelTracesEverySampleAsTheSinglePathKernelDoes) {
     }
 }
 
-// The books' estimator in a room (trace_stream_room) keeps most paths' steps in SIMD lanes: the walls that are
-// Lambertian in a solid colour, shaded a register at a time, and every other hit a lane at a time. A room of
+// In a room, the books' estimator (trace_stream_room) keeps most paths' steps in SIMD lanes, and both
+// estimators shade the surfaces that are Lambertian in a solid colour a register at a time, every other hit
+// a lane at a time. A room of
 // every kind of wall (a mirror, a black wall that absorbs, a checkered one, the light, the boxes) must give each
 // sample bit for bit what the one-path kernel gives, with the same rays and self-hits counted.
 TEST(Kernels, RoomLanesTraceEveryPathAsTheSinglePathKernelDoes) {
@@ -316,20 +317,21 @@ TEST(Kernels, RoomLanesTraceEveryPathAsTheSinglePathKernelDoes) {
         for (int y = 0; y < height; y += 3)
             for (int x = 0; x < width; x += 2) pixels.push_back({static_cast<uint64_t>(y) * width + x, x, y});
         for (SamplerKind kind : {SamplerKind::random, SamplerKind::sobol})
+            for (Integrator integrator : {Integrator::books, Integrator::nee})
             for (int depth : {1, 2, 50}) {
                 SampleStream stream{&camera, kind, 11, pixels.data(), 0, 5};
                 const int64_t end = static_cast<int64_t>(pixels.size()) * stream.count;
                 std::vector<Color> out(static_cast<size_t>(end));
                 PathStats stream_stats, single_stats;
                 const uint32_t mask = c.features.kernel_mask();
-                select_path_stream_kernel(mask, Integrator::books)(c, stream, 0, end, depth, &stream_stats, out.data());
+                select_path_stream_kernel(mask, integrator)(c, stream, 0, end, depth, &stream_stats, out.data());
                 for (int64_t j = 0; j < end; ++j) {
                     const SampleStream::Pixel& p = pixels[static_cast<size_t>(j / stream.count)];
                     PathSampler sampler(kind, stream.seed, p.index, static_cast<uint64_t>(j % stream.count));
                     Ray ray = camera_ray(camera, p.x, p.y, sampler);
-                    Color single = select_path_kernel(mask, Integrator::books)(c, ray, depth, sampler, &single_stats);
+                    Color single = select_path_kernel(mask, integrator)(c, ray, depth, sampler, &single_stats);
                     ASSERT_EQ(std::memcmp(&single, &out[static_cast<size_t>(j)], sizeof single), 0)
-                        << "item " << j << " depth " << depth << (textured ? " textured" : "");
+                        << "item " << j << " depth " << depth << (textured ? " textured " : " ") << integrator_names[int(integrator)];
                 }
                 EXPECT_EQ(stream_stats.rays, single_stats.rays) << depth;
                 EXPECT_EQ(stream_stats.self_hits, single_stats.self_hits);

@@ -255,12 +255,20 @@ struct NeePath {
     template <bool packet = false>
     GLINT_HOT_INLINE void scatter(const CompiledScene& scene, const TextureResources& resources, int max_depth,
                                   PathSampler& sampler, DeferredShadow* shadow_out = nullptr) {
-        constexpr bool textures = (K & kernel_feature::textures) != 0;
         static_assert(!packet || (K & kernel_feature::media) == 0, "packets trace scenes without media");
-        const LightSet& lights = scene.lights;
         uint32_t material_index = 0;
         ShadingPoint sp = packet ? scene.shading_point_room<K>(ray, hit, &material_index)
                                  : scene.shading_point_kernel<K>(ray, hit, &material_index);
+        scatter_at<packet>(scene, resources, max_depth, sampler, sp, material_index, shadow_out);
+    }
+    /// scatter() at a shading point the caller found (RoomLanes::shade, in trace_stream_packet), of the
+    /// material `material_index`.
+    template <bool packet = false>
+    GLINT_HOT_INLINE void scatter_at(const CompiledScene& scene, const TextureResources& resources, int max_depth,
+                                     PathSampler& sampler, const ShadingPoint& sp, uint32_t material_index,
+                                     DeferredShadow* shadow_out = nullptr) {
+        constexpr bool textures = (K & kernel_feature::textures) != 0;
+        const LightSet& lights = scene.lights;
         const Material& material = scene.materials[material_index];
         Color value = material_value<textures>(scene, resources, material, sp.uv, sp.p);
         if (material.type == MaterialType::diffuse_light) {
@@ -469,8 +477,10 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
     DeferredShadow shadow[W];
     RayPacket shadow_rays{};
     alignas(32) float shadow_t_max[W] = {};
-    Hit* hits[W];  // each lane's hit goes straight into its path
-    for (int lane = 0; lane < W; ++lane) hits[lane] = &path[lane].hit;
+    PacketHitLanes hits;
+    // The shading points of the hits RoomLanes shades, in its rows (the direction and spawn columns unused).
+    const RoomLanes room = RoomLanes::of(scene);
+    LambertianLanes points{};
     auto start = [&](int lane) {
         if (next == n) return false;
         path[lane] = Path{};
@@ -487,7 +497,13 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
             path[lane].begin_segment(sampler[lane]);
             rays.set(lane, path[lane].ray);
         }
-        int found = scene.intersect_packet(rays, hits);
+        const int found = scene.nearest_packet_hits(rays, &hits);
+        WideF index;
+        typename WideF::Mask quad_mask, box_mask;
+        room.classify(hits, &index, &quad_mask, &box_mask);
+        const int on_box = box_mask.bits() & active;
+        const int shaded = (quad_mask.bits() & active) | on_box;
+        const int front = shaded ? room.shade(rays, hits, index, quad_mask, box_mask, on_box != 0, points).bits() : 0;
         // A finished path hands its lane to the next item.
         auto finish = [&](int lane) {
             out[item[lane]] = path[lane].radiance;
@@ -498,9 +514,23 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
         for (int m = active; m != 0; m &= m - 1) {
             int lane = std::countr_zero(static_cast<unsigned>(m));
             Path& path_i = path[lane];
-            if (path_i.end_segment(scene, (found >> lane) & 1)) {
+            const bool hit = (found >> lane) & 1;
+            if (hit) path_i.hit = scene.packet_hit(hits, lane);
+            if (path_i.end_segment(scene, hit)) {
                 shadow[lane].pending = false;
-                path_i.template scatter<true>(scene, resources, max_depth, sampler[lane], &shadow[lane]);
+                if ((shaded >> lane) & 1) {
+                    // The shading point RoomLanes found: the one shading_point_room() gives (its uv left 0:
+                    // only patterned textures read it, and such a material is not shaded in lanes).
+                    ShadingPoint sp;
+                    sp.p = points.point(lane);
+                    sp.p_error = points.error(lane);
+                    sp.n = points.normal(lane);
+                    sp.front_face = (front >> lane) & 1;
+                    path_i.template scatter_at<true>(scene, resources, max_depth, sampler[lane], sp,
+                                                     room.item_material[static_cast<int>(hits.item[lane])], &shadow[lane]);
+                } else {
+                    path_i.template scatter<true>(scene, resources, max_depth, sampler[lane], &shadow[lane]);
+                }
                 if (shadow[lane].pending) {  // its radiance is not whole until the shadow ray is tested
                     shadowed |= 1 << lane;
                     shadow_rays.set(lane, shadow[lane].ray);

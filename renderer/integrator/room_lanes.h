@@ -31,8 +31,8 @@ struct alignas(32) RoomLanes {
     float box_albedo[3][W];
     float box_shaded[W];
     float box_normal[3][6 * W];
-    /// The instance and primitive a hit on each item names (CompiledScene::packet_hit).
-    uint32_t item_instance[2 * W], item_prim[2 * W];
+    /// The instance and primitive a hit on each item names (CompiledScene::packet_hit), and its material.
+    uint32_t item_instance[2 * W], item_prim[2 * W], item_material[2 * W];
 
     /// The tables of a packet_ready() scene.
     static RoomLanes of(const CompiledScene& scene) {
@@ -49,7 +49,7 @@ struct alignas(32) RoomLanes {
         for (int i = 0; i < scene.packet_quad_count; ++i) {
             const uint32_t prim_index = scene.packet_quads[i].prim;
             const Primitive& prim = room_blas.prims[prim_index];
-            r.item_instance[i] = scene.box_scene_root, r.item_prim[i] = prim_index;
+            r.item_instance[i] = scene.box_scene_root, r.item_prim[i] = prim_index, r.item_material[i] = prim.material;
             Color albedo;
             if (prim.type != PrimType::quad || !solid_lambertian(prim.material, &albedo)) continue;
             const QuadPrim& q = room_blas.quads[prim.index];
@@ -67,6 +67,7 @@ struct alignas(32) RoomLanes {
             const Blas& blas = scene.blases[inst.blas];
             const Primitive& prim = blas.prims[scene.oriented_boxes.prim[b]];
             r.item_instance[W + b] = scene.oriented_boxes.instance[b], r.item_prim[W + b] = scene.oriented_boxes.prim[b];
+            r.item_material[W + b] = prim.material;
             Color albedo;
             if (prim.type != PrimType::box || inst.identity || !solid_lambertian(prim.material, &albedo)) continue;
             const Aabb& box = blas.boxes[prim.index];

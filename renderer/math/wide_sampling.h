@@ -50,6 +50,8 @@ struct alignas(32) LambertianLanes {
         ux[lane] = u.x, uy[lane] = u.y;
     }
     Vec3 normal(int lane) const { return Vec3(nx[lane], ny[lane], nz[lane]); }
+    Vec3 point(int lane) const { return Vec3(px[lane], py[lane], pz[lane]); }
+    Vec3 error(int lane) const { return Vec3(ex[lane], ey[lane], ez[lane]); }
     Vec3 direction(int lane) const { return Vec3(dx[lane], dy[lane], dz[lane]); }
     Vec3 origin(int lane) const { return Vec3(ox[lane], oy[lane], oz[lane]); }
 
