@@ -434,12 +434,6 @@ int CompiledScene::occluded_packet(const RayPacket& rays, const float* t_max) co
     return (nearest_in_packet(*this, rays, WideF::load(limit)).item >= WideF(0.0f)).bits();
 }
 
-int CompiledScene::intersect_packet(const RayPacket& rays, Hit* hits) const {
-    Hit* lanes[simd_width];
-    for (int lane = 0; lane < simd_width; ++lane) lanes[lane] = &hits[lane];
-    return intersect_packet(rays, lanes);
-}
-
 int CompiledScene::nearest_packet_hits(const RayPacket& rays, PacketHitLanes* out) const {
     using F = WideF;
     PacketHits nearest = nearest_in_packet(*this, rays, F(infinity));
@@ -448,12 +442,12 @@ int CompiledScene::nearest_packet_hits(const RayPacket& rays, PacketHitLanes* ou
     return (nearest.item >= F(0.0f)).bits();
 }
 
-int CompiledScene::intersect_packet(const RayPacket& rays, Hit* const* hits) const {
+int CompiledScene::intersect_packet(const RayPacket& rays, Hit* hits) const {
     PacketHitLanes h;
     const int found = nearest_packet_hits(rays, &h);
     for (int m = found; m != 0; m &= m - 1) {
         const int lane = std::countr_zero(static_cast<unsigned>(m));
-        *hits[lane] = packet_hit(h, lane);
+        hits[lane] = packet_hit(h, lane);
     }
     return found;
 }

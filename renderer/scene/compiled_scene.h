@@ -188,10 +188,8 @@ public:
     /// each lane whose bit the result sets, bit for bit what intersect_kernel() finds for each ray alone
     /// with every kernel that compiles in transforms (lanes without a hit leave hits[lane] as it was).
     int intersect_packet(const RayPacket& rays, Hit* hits) const;
-    /// intersect_packet writing lane i's hit to *hits[i], wherever the caller keeps it.
-    int intersect_packet(const RayPacket& rays, Hit* const* hits) const;
     /// intersect_packet's hits as the packet test leaves them, a float per lane (what was hit is `item`: a
-    /// quad of the room below simd_width, else box item - simd_width), for a caller that reads most lanes in
+    /// quad of the room below simd_width, else box number item - simd_width), for a caller that reads most lanes in
     /// registers and makes a Hit of a few (packet_hit). Returns the lanes with a hit.
     int nearest_packet_hits(const RayPacket& rays, PacketHitLanes* out) const;
     /// Lane `lane`'s hit of nearest_packet_hits(), exactly the Hit intersect_packet() gives. Precondition:
