@@ -13,8 +13,9 @@ Vec3 random_vec(Rng& rng, float lo, float hi) {
     return Vec3(lo + (hi - lo) * rng.next_float(), lo + (hi - lo) * rng.next_float(), lo + (hi - lo) * rng.next_float());
 }
 
-/// A random scene of every bounded primitive kind, some in rotated, translated and scaled instances.
-Scene random_scene(uint64_t seed) {
+/// A random scene of every bounded primitive kind, some in `groups` rotated, translated and scaled instances,
+/// with a plane below all if asked.
+Scene random_scene(uint64_t seed, int groups = 3, bool plane = false) {
     Rng rng(seed, 99);
     Scene s;
     uint32_t m = add_lambertian(s, Color(0.5f));
@@ -37,7 +38,8 @@ Scene random_scene(uint64_t seed) {
         }
     };
     fill(s.groups[0], 800);
-    for (int k = 0; k < 3; ++k) {
+    if (plane) s.groups[0].objects.push_back({PlaneShape{DVec3(0, -21, 0), Vec3(0, 1, 0)}, m});
+    for (int k = 0; k < groups; ++k) {
         std::string name = "g";
         name += std::to_string(k);  // (GCC 12 gives a false -Wrestrict on "g" + std::to_string(k))
         uint32_t g = s.add_group(name);
@@ -570,4 +572,66 @@ TEST(RayPackets, SameHitsAsOneRayAtATimeBitForBit) {
     EXPECT_GT(misses, 1000);
     EXPECT_GT(shadow_blocked, 8000);
     EXPECT_GT(shadow_clear, 15000);
+}
+
+namespace {
+
+/// intersect_pair_kernel<K> on `c` against intersect_kernel<K> for each ray alone, over `count` pairs of
+/// random rays (origins in and around the scene, time and medium key random): the same hit bit for bit.
+/// Returns how many of the rays hit something.
+template <uint32_t K>
+int check_pairs(const CompiledScene& c, uint64_t seed, int count) {
+    Rng rng(seed, 43);
+    Aabb bounds = c.tlas.empty() ? Aabb{Vec3(-22.0f), Vec3(22.0f)} : c.tlas.bounds;
+    Vec3 size = bounds.upper - bounds.lower;
+    int hits = 0;
+    for (int i = 0; i < count; ++i) {
+        Ray r[2];
+        for (Ray& ray : r) {
+            ray.origin = bounds.lower - 0.1f * size + 1.2f * size * Vec3(rng.next_float(), rng.next_float(), rng.next_float());
+            ray.direction = sample_uniform_sphere(Vec2(rng.next_float(), rng.next_float())) * (0.5f + rng.next_float());
+            ray.time = rng.next_float();
+            ray.key = rng.next_u32();
+        }
+        if (i % 7 == 0) r[1] = r[0];  // the same ray twice
+        Hit pair[2], alone[2];
+        const int found = c.intersect_pair_kernel<K>(r[0], &pair[0], r[1], &pair[1]);
+        for (int k = 0; k < 2; ++k) {
+            const bool hit = c.intersect_kernel<K>(r[k], 0.0f, infinity, &alone[k]);
+            EXPECT_EQ(hit, ((found >> k) & 1) != 0) << "pair " << i << " ray " << k;
+            if (!hit || ((found >> k) & 1) == 0) continue;
+            ++hits;
+            EXPECT_EQ(std::memcmp(&pair[k].t, &alone[k].t, sizeof(float)), 0) << "pair " << i << " ray " << k;
+            EXPECT_EQ(pair[k].instance, alone[k].instance);
+            EXPECT_EQ(pair[k].prim, alone[k].prim);
+            EXPECT_EQ(pair[k].face, alone[k].face);
+            EXPECT_EQ(std::memcmp(&pair[k].uv, &alone[k].uv, sizeof(Vec2)), 0);
+            EXPECT_EQ(pair[k].kind, alone[k].kind);
+        }
+    }
+    return hits;
+}
+
+}  // namespace
+
+// The stream kernels trace two paths' segments in one query whose traversals interleave
+// (CompiledScene::intersect_pair_kernel): each ray must find exactly what it finds alone, in a scene of one
+// group (the interleaved traversal, media tested after the surfaces) and in one with instances (the two
+// rays one after the other).
+TEST(RayPairs, EachFindsWhatItFindsAloneBitForBit) {
+    constexpr uint32_t one_group = kernel_feature::motion | kernel_feature::media;
+    for (uint64_t seed = 1; seed <= 3; ++seed) {
+        CompiledScene c = compile_ok(random_scene(seed, 0, true));  // one group, placed as it is
+        ASSERT_EQ(c.instances.size(), 1u);
+        ASSERT_EQ(c.features.kernel_mask() & ~one_group, 0u);
+        ASSERT_FALSE(c.planes.empty());
+        EXPECT_GT(check_pairs<one_group>(c, seed, 3000), 1000) << "seed " << seed;
+        EXPECT_GT(check_pairs<kernel_feature::all>(c, seed, 500), 100) << "seed " << seed;
+    }
+    CompiledScene cover = compile_ok(*make_builtin_scene("cover"));
+    EXPECT_EQ(cover.features.kernel_mask(), 0u);
+    EXPECT_GT(check_pairs<0>(cover, 4, 3000), 1000);
+    CompiledScene room = compile_ok(room_with_rotated_boxes(5, 3));
+    EXPECT_NE(room.features.kernel_mask() & kernel_feature::transforms, 0u);
+    EXPECT_GT(check_pairs<kernel_feature::transforms>(room, 5, 2000), 500);
 }

@@ -126,49 +126,43 @@ GLINT_HOT_INLINE int intersect_wide_node(const WideNode& node, const WideRay& r,
     return (enter <= exit * W(1.00000024f)).bits() & node.occupied;
 }
 
-/// Visits, nearest first, every leaf whose box the ray enters before `t_max`, skipping those that start
-/// beyond a hit already found. `leaf(ref, t_max)` tests one leaf and shortens `t_max` on a closer hit,
-/// returning true then. With `any_hit`, stops at the first leaf that reports a hit. Returns whether any did.
-/// The ray comes prepared: one WideRay serves every BVH it goes through unchanged (a TLAS and the BLASes
-/// of its identity instances).
-template <bool any_hit, class Leaf>
-GLINT_HOT_INLINE bool traverse_wide_bvh(const WideBvh& bvh, const WideRay& r, float t_min, float& t_max, Leaf&& leaf) {
-    if (bvh.root.kind == wide_empty) return false;
-    if (bvh.root.kind != wide_node) return leaf(bvh.root, t_max);
+/// traverse_wide_bvh as a state advanced a node or a leaf at a time (step()), for traverse_wide_bvh_pair.
+/// The BVH's root is a node.
+struct WideTraversal {
     struct Entry {  // no member initialisers: the stack must not be filled on every call
         float distance;
         uint32_t child;
     };
-    // Each node pushes at most wide_width - 1 entries more than it pops; the binary build bounds the depth
-    // by 40 + log2 of the item count plus three kind splits, and collapsing can only make it shallower.
-    Entry stack[(wide_width - 1) * 80];
+    Entry stack[(wide_width - 1) * 80];  // as traverse_wide_bvh's
     int top = 0;
-    bool any = false;
-    constexpr uint32_t node_kind = wide_node;
     uint32_t current = pack_wide_ref({0, wide_node});
-    for (;;) {
-        if ((current >> wide_index_bits) == node_kind) {
+    bool any = false, done = false;
+
+    /// The loop body of traverse_wide_bvh: one node or leaf, then (when the node entered no child, or
+    /// after a leaf) the next entry from the stack; `done` once there is none.
+    template <bool any_hit, class Leaf>
+    GLINT_HOT_INLINE void step(const WideBvh& bvh, const WideRay& r, float t_min, float& t_max, Leaf&& leaf) {
+        if ((current >> wide_index_bits) == wide_node) {
             const WideNode& node = bvh.nodes[current & (wide_index_limit - 1)];
             WideFloats entry;
             int mask = intersect_wide_node(node, r, t_min, t_max, &entry);
             if (mask != 0) {
                 int i0 = std::countr_zero(static_cast<unsigned>(mask));
                 mask &= mask - 1;
-                if (mask == 0) {  // one child entered: no order to find
+                if (mask == 0) {
                     current = node.child[i0];
-                    continue;
+                    return;
                 }
                 alignas(32) float distance[wide_width];
                 entry.store(distance);
                 int i1 = std::countr_zero(static_cast<unsigned>(mask));
                 mask &= mask - 1;
-                if (mask == 0) {  // two: the nearer next, the other on the stack
+                if (mask == 0) {
                     if (distance[i1] < distance[i0]) std::swap(i0, i1);
                     stack[top++] = {distance[i1], node.child[i1]};
                     current = node.child[i0];
-                    continue;
+                    return;
                 }
-                // Three or more: sorted onto the stack farthest first, so the nearest comes off next.
                 Entry found[wide_width] = {{distance[i0], node.child[i0]}, {distance[i1], node.child[i1]}};
                 int n = 2;
                 for (; mask; mask &= mask - 1) {
@@ -179,22 +173,61 @@ GLINT_HOT_INLINE bool traverse_wide_bvh(const WideBvh& bvh, const WideRay& r, fl
                     for (int b = a; b > 0 && found[b - 1].distance < found[b].distance; --b) std::swap(found[b - 1], found[b]);
                 for (int i = 0; i < n - 1; ++i) stack[top++] = found[i];
                 current = found[n - 1].child;
-                continue;
+                return;
             }
         } else if (leaf(unpack_wide_ref(current), t_max)) {
             any = true;
-            if constexpr (any_hit) return true;
+            if constexpr (any_hit) {
+                done = true;
+                return;
+            }
         }
-        // Pop the next entry that starts before the closest hit so far.
         for (;;) {
-            if (top == 0) return any;
+            if (top == 0) {
+                done = true;
+                return;
+            }
             const Entry& e = stack[--top];
             if (e.distance <= t_max * 1.00000024f) {
                 current = e.child;
-                break;
+                return;
             }
         }
     }
+};
+
+/// Visits, nearest first, every leaf whose box the ray enters before `t_max`, skipping those that start
+/// beyond a hit already found. `leaf(ref, t_max)` tests one leaf and shortens `t_max` on a closer hit,
+/// returning true then. With `any_hit`, stops at the first leaf that reports a hit. Returns whether any did.
+/// The ray comes prepared: one WideRay serves every BVH it goes through unchanged (a TLAS and the BLASes
+/// of its identity instances).
+template <bool any_hit, class Leaf>
+GLINT_HOT_INLINE bool traverse_wide_bvh(const WideBvh& bvh, const WideRay& r, float t_min, float& t_max, Leaf&& leaf) {
+    if (bvh.root.kind == wide_empty) return false;
+    if (bvh.root.kind != wide_node) return leaf(bvh.root, t_max);
+    WideTraversal state;
+    do state.step<any_hit>(bvh, r, t_min, t_max, leaf);
+    while (!state.done);
+    return state.any;
+}
+
+/// traverse_wide_bvh for two rays at once, a step of each in turn while both go on, then of the other
+/// alone, so that the core overlaps their chains of dependent loads and tests: each visits the same nodes
+/// and leaves in the same order as alone, with its own bounds and leaf test. Returns whether each found a
+/// hit, in bits 0 and 1. (Four rays, or two kept in arrays, measured slower on the book 1 cover.)
+template <bool any_hit, class LeafA, class LeafB>
+GLINT_HOT_INLINE int traverse_wide_bvh_pair(const WideBvh& bvh, const WideRay& ra, float t_min_a, float& t_max_a, LeafA&& leaf_a,
+                                            const WideRay& rb, float t_min_b, float& t_max_b, LeafB&& leaf_b) {
+    if (bvh.root.kind == wide_empty) return 0;
+    if (bvh.root.kind != wide_node) return int(leaf_a(bvh.root, t_max_a)) | int(leaf_b(bvh.root, t_max_b)) << 1;
+    WideTraversal a, b;
+    while (!a.done && !b.done) {
+        a.step<any_hit>(bvh, ra, t_min_a, t_max_a, leaf_a);
+        b.step<any_hit>(bvh, rb, t_min_b, t_max_b, leaf_b);
+    }
+    while (!a.done) a.step<any_hit>(bvh, ra, t_min_a, t_max_a, leaf_a);
+    while (!b.done) b.step<any_hit>(bvh, rb, t_min_b, t_max_b, leaf_b);
+    return int(a.any) | int(b.any) << 1;
 }
 
 /// traverse_wide_bvh for a ray not yet prepared; a BVH of one leaf or none needs no preparing.

@@ -440,8 +440,18 @@ void trace_stream_of(const CompiledScene& scene, Intersect&& intersect, const Sa
         for (int i = 0; i < N; ++i) path[i].done = i >= m || max_depth <= 0;
         // Both paths a segment at a time while both go on, then the longer alone.
         while (!path[0].done && !path[1].done) {
-            bool hit0 = path[0].trace(scene, intersect, sampler[0]);
-            bool hit1 = path[1].trace(scene, intersect, sampler[1]);
+            bool hit0, hit1;
+            if constexpr (requires { intersect.pair(path[0].ray, &path[0].hit, path[1].ray, &path[1].hit); }) {
+                // Both segments' hits in one query that interleaves their traversals.
+                path[0].begin_segment(sampler[0]);
+                path[1].begin_segment(sampler[1]);
+                const int found = intersect.pair(path[0].ray, &path[0].hit, path[1].ray, &path[1].hit);
+                hit0 = path[0].end_segment(scene, (found & 1) != 0);
+                hit1 = path[1].end_segment(scene, (found & 2) != 0);
+            } else {
+                hit0 = path[0].trace(scene, intersect, sampler[0]);
+                hit1 = path[1].trace(scene, intersect, sampler[1]);
+            }
             if (hit0) path[0].scatter(scene, resources, max_depth, sampler[0]);
             if (hit1) path[1].scatter(scene, resources, max_depth, sampler[1]);
         }

@@ -9,6 +9,15 @@ namespace glint {
 
 namespace {
 
+/// The built-in BVH's query for the kernel K: one ray, or a pair whose traversals interleave
+/// (CompiledScene::intersect_pair_kernel), which trace_stream_of takes for its paths' segments.
+template <uint32_t K>
+struct KernelIntersect {
+    const CompiledScene& scene;
+    bool operator()(const Ray& r, Hit* hit) const { return scene.intersect_kernel<K>(r, 0.0f, infinity, hit); }
+    int pair(const Ray& a, Hit* hit_a, const Ray& b, Hit* hit_b) const { return scene.intersect_pair_kernel<K>(a, hit_a, b, hit_b); }
+};
+
 template <uint32_t K>
 struct BvhKernel {
     // A box scene whose rays all meet the same quads and boxes (CompiledScene::packet_ready) traces its paths
@@ -25,9 +34,7 @@ struct BvhKernel {
                              PathStats* stats, Color* out) {
         if constexpr (packets)
             if (scene.packet_ready() && max_depth > 0) return trace_stream_room<K>(scene, stream, begin, end, max_depth, stats, out);
-        trace_stream_with<K>(
-            scene, [&](const Ray& r, Hit* hit) { return scene.intersect_kernel<K>(r, 0.0f, infinity, hit); }, stream,
-            begin, end, max_depth, stats, out);
+        trace_stream_with<K>(scene, KernelIntersect<K>{scene}, stream, begin, end, max_depth, stats, out);
     }
     static void trace_stream_nee(const CompiledScene& scene, const SampleStream& stream, int64_t begin, int64_t end,
                                  int max_depth, PathStats* stats, Color* out) {
@@ -36,9 +43,7 @@ struct BvhKernel {
                 if (scene.lights.empty()) return trace_stream_room<K>(scene, stream, begin, end, max_depth, stats, out);
                 return trace_stream_packet<NeePath<K>>(scene, stream, begin, end, max_depth, stats, out);
             }
-        trace_stream_nee_with<K>(
-            scene, [&](const Ray& r, Hit* hit) { return scene.intersect_kernel<K>(r, 0.0f, infinity, hit); }, stream,
-            begin, end, max_depth, stats, out);
+        trace_stream_nee_with<K>(scene, KernelIntersect<K>{scene}, stream, begin, end, max_depth, stats, out);
     }
     static Color trace_nee(const CompiledScene& scene, Ray ray, int max_depth, PathSampler& sampler, PathStats* stats) {
         return trace_path_nee_with<K>(

@@ -166,16 +166,19 @@ bool intersect_media_leaf(const Blas& blas, uint32_t inst_index, uint32_t block_
     return found;
 }
 
-/// The nearest hit in one BLAS of a ray in its object space, or with `any_hit` the first found; K holds
-/// the kernel_feature bits compiled in. Media leaves go to `deferred` while it has room. With `leaf_root`,
-/// a BLAS small enough for one leaf block (a box, a room of quads) is tested inline, without a call into
-/// the traversal: for the TLAS's leaves, where an instance is often one. `wide`, when given, is `r` prepared
-/// for the traversal (a TLAS's, shared with its identity instances).
-template <bool any_hit, uint32_t K, bool leaf_root = false>
-GLINT_HOT_INLINE bool intersect_blas_inline(const Blas& blas, uint32_t inst_index, const Ray& r, float world_length, float t_min, float& t_max,
-                    Hit* hit, DeferredMedia& deferred, const WideRay* wide = nullptr) {
-    constexpr bool motion = (K & kernel_feature::motion) != 0;
-    auto test_leaf = [&](WideRef leaf, float& tmax) __attribute__((always_inline)) {
+/// The leaf test of one BLAS's traversal (intersect_blas_inline): the nearest hit in a leaf block of the ray
+/// `r` (in the BLAS's space), shortening `tmax` to it; media leaves go to `deferred` while it has room.
+template <bool any_hit, uint32_t K>
+struct BlasLeafTest {
+    const Blas& blas;
+    uint32_t inst_index;
+    const Ray& r;
+    float world_length, t_min;
+    Hit* hit;
+    DeferredMedia& deferred;
+
+    GLINT_HOT_INLINE bool operator()(WideRef leaf, float& tmax) const {
+        constexpr bool motion = (K & kernel_feature::motion) != 0;
         float t;
         Vec2 uv(0.0f);
         int face = 0;
@@ -208,7 +211,18 @@ GLINT_HOT_INLINE bool intersect_blas_inline(const Blas& blas, uint32_t inst_inde
                 return intersect_media_leaf<any_hit>(blas, inst_index, leaf.index, r, world_length, t_min, tmax, hit);
             }
         }
-    };
+    }
+};
+
+/// The nearest hit in one BLAS of a ray in its object space, or with `any_hit` the first found; K holds
+/// the kernel_feature bits compiled in. Media leaves go to `deferred` while it has room. With `leaf_root`,
+/// a BLAS small enough for one leaf block (a box, a room of quads) is tested inline, without a call into
+/// the traversal: for the TLAS's leaves, where an instance is often one. `wide`, when given, is `r` prepared
+/// for the traversal (a TLAS's, shared with its identity instances).
+template <bool any_hit, uint32_t K, bool leaf_root = false>
+GLINT_HOT_INLINE bool intersect_blas_inline(const Blas& blas, uint32_t inst_index, const Ray& r, float world_length, float t_min, float& t_max,
+                    Hit* hit, DeferredMedia& deferred, const WideRay* wide = nullptr) {
+    const BlasLeafTest<any_hit, K> test_leaf{blas, inst_index, r, world_length, t_min, hit, deferred};
     if (leaf_root && blas.bvh.root.kind != wide_node) return blas.bvh.root.kind != wide_empty && test_leaf(blas.bvh.root, t_max);
     if (wide) return traverse_wide_bvh<any_hit>(blas.bvh, *wide, t_min, t_max, test_leaf);
     return traverse_wide_bvh<any_hit>(blas.bvh, r, t_min, t_max, test_leaf);
@@ -295,6 +309,41 @@ bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, fl
     });
     if (any_hit && any) return true;
     return finish(any);
+}
+
+/// intersect_scene<false, K> over (0, infinity) for two rays at once, their traversals stepped in turn
+/// (traverse_wide_bvh_pair) in a scene of one untransformed group, else one after the other: each finds
+/// what it finds alone. Returns whether each found a hit, in bits 0 and 1.
+template <uint32_t K>
+int intersect_scene_pair(const CompiledScene& scene, const Ray& ra, Hit* ha, const Ray& rb, Hit* hb) {
+    if constexpr ((K & kernel_feature::transforms) == 0)
+        if (scene.instances.size() == 1) {
+            constexpr bool media = (K & kernel_feature::media) != 0;
+            float t_max_a = infinity, t_max_b = infinity;
+            const bool planes_a = intersect_planes(scene.planes, ra, 0.0f, t_max_a, ha);
+            const bool planes_b = intersect_planes(scene.planes, rb, 0.0f, t_max_b, hb);
+            const float length_a = media ? length(ra.direction) : 1.0f, length_b = media ? length(rb.direction) : 1.0f;
+            DeferredMedia deferred_a, deferred_b;
+            const Blas& blas = scene.blases[scene.instances[0].blas];
+            const BlasLeafTest<false, K> leaf_a{blas, 0, ra, length_a, 0.0f, ha, deferred_a};
+            const BlasLeafTest<false, K> leaf_b{blas, 0, rb, length_b, 0.0f, hb, deferred_b};
+            const int found =
+                traverse_wide_bvh_pair<false>(blas.bvh, WideRay(ra), 0.0f, t_max_a, leaf_a, WideRay(rb), 0.0f, t_max_b, leaf_b);
+            bool found_a = (found & 1) || planes_a, found_b = (found & 2) || planes_b;
+            if constexpr (media) {  // as intersect_scene's finish()
+                for (int i = 0; i < deferred_a.count; ++i) {
+                    const DeferredMedia::Entry& e = deferred_a.entries[i];
+                    found_a |= intersect_media_leaf<false>(*e.blas, e.instance, e.block, e.ray(), length_a, 0.0f, t_max_a, ha);
+                }
+                for (int i = 0; i < deferred_b.count; ++i) {
+                    const DeferredMedia::Entry& e = deferred_b.entries[i];
+                    found_b |= intersect_media_leaf<false>(*e.blas, e.instance, e.block, e.ray(), length_b, 0.0f, t_max_b, hb);
+                }
+            }
+            return int(found_a) | int(found_b) << 1;
+        }
+    const bool found_a = intersect_scene<false, K>(scene, ra, 0.0f, infinity, ha);
+    return int(found_a) | int(intersect_scene<false, K>(scene, rb, 0.0f, infinity, hb)) << 1;
 }
 
 /// Whether a surface lies along the ray in (0, t_max) in one BLAS (the ray in its object space), adding to
@@ -386,6 +435,11 @@ bool CompiledScene::intersect_kernel(const Ray& ray, float t_min, float t_max, H
 }
 
 template <uint32_t K>
+int CompiledScene::intersect_pair_kernel(const Ray& a, Hit* hit_a, const Ray& b, Hit* hit_b) const {
+    return intersect_scene_pair<K>(*this, a, hit_a, b, hit_b);
+}
+
+template <uint32_t K>
 float CompiledScene::transmittance_kernel(const Ray& ray, float t_max) const {
     return scene_transmittance<K>(*this, ray, t_max);
 }
@@ -397,6 +451,7 @@ float CompiledScene::transmittance(const Ray& ray, float t_max) const {
 // One kernel per subset of kernel_feature bits (kernel_feature::count of them), for select_path_kernel().
 #define GLINT_INTERSECT_KERNEL(K)                                                              \
     template bool CompiledScene::intersect_kernel<K>(const Ray&, float, float, Hit*) const;    \
+    template int CompiledScene::intersect_pair_kernel<K>(const Ray&, Hit*, const Ray&, Hit*) const; \
     template float CompiledScene::transmittance_kernel<K>(const Ray&, float) const;           \
     template ShadingPoint CompiledScene::shading_point_kernel<K>(const Ray&, const Hit&, uint32_t*) const;
 GLINT_INTERSECT_KERNEL(0) GLINT_INTERSECT_KERNEL(1) GLINT_INTERSECT_KERNEL(2) GLINT_INTERSECT_KERNEL(3) GLINT_INTERSECT_KERNEL(4) GLINT_INTERSECT_KERNEL(5) GLINT_INTERSECT_KERNEL(6) GLINT_INTERSECT_KERNEL(7)

@@ -184,6 +184,11 @@ public:
     /// K (instantiated for every K below kernel_feature::count). intersect() is the generic one.
     template <uint32_t K>
     bool intersect_kernel(const Ray& ray, float t_min, float t_max, Hit* hit) const;
+    /// intersect_kernel<K>(r, 0, infinity, &hit) for two rays at once, their traversals interleaved so that
+    /// the core overlaps them: each finds the same hit as alone. Returns whether each found one, in bits 0
+    /// and 1.
+    template <uint32_t K>
+    int intersect_pair_kernel(const Ray& a, Hit* hit_a, const Ray& b, Hit* hit_b) const;
     /// For a scene packet_ready(): the closest hits in (0, infinity) of the packet's rays, in hits[lane] for
     /// each lane whose bit the result sets, bit for bit what intersect_kernel() finds for each ray alone
     /// with every kernel that compiles in transforms (lanes without a hit leave hits[lane] as it was).
