@@ -133,7 +133,9 @@ struct WideTraversal {
         float distance;
         uint32_t child;
     };
-    Entry stack[(wide_width - 1) * 80];  // as traverse_wide_bvh's
+    // Each node pushes at most wide_width - 1 entries more than it pops; the binary build bounds the depth
+    // by 40 + log2 of the item count plus three kind splits, and collapsing can only make it shallower.
+    Entry stack[(wide_width - 1) * 80];
     int top = 0;
     uint32_t current = pack_wide_ref({0, wide_node});
     bool any = false, done = false;
@@ -149,7 +151,7 @@ struct WideTraversal {
             if (mask != 0) {
                 int i0 = std::countr_zero(static_cast<unsigned>(mask));
                 mask &= mask - 1;
-                if (mask == 0) {
+                if (mask == 0) {  // one child entered: no order to find
                     current = node.child[i0];
                     return;
                 }
@@ -157,12 +159,13 @@ struct WideTraversal {
                 entry.store(distance);
                 int i1 = std::countr_zero(static_cast<unsigned>(mask));
                 mask &= mask - 1;
-                if (mask == 0) {
+                if (mask == 0) {  // two: the nearer next, the other on the stack
                     if (distance[i1] < distance[i0]) std::swap(i0, i1);
                     stack[top++] = {distance[i1], node.child[i1]};
                     current = node.child[i0];
                     return;
                 }
+                // Three or more: sorted onto the stack farthest first, so the nearest comes off next.
                 Entry found[wide_width] = {{distance[i0], node.child[i0]}, {distance[i1], node.child[i1]}};
                 int n = 2;
                 for (; mask; mask &= mask - 1) {
@@ -182,6 +185,7 @@ struct WideTraversal {
                 return;
             }
         }
+        // Pop the next entry that starts before the closest hit so far.
         for (;;) {
             if (top == 0) {
                 done = true;
@@ -216,10 +220,11 @@ GLINT_HOT_INLINE bool traverse_wide_bvh(const WideBvh& bvh, const WideRay& r, fl
 /// and leaves in the same order as alone, with its own bounds and leaf test. Returns whether each found a
 /// hit, in bits 0 and 1. (Four rays, or two kept in arrays, measured slower on the book 1 cover.)
 template <bool any_hit, class LeafA, class LeafB>
-GLINT_HOT_INLINE int traverse_wide_bvh_pair(const WideBvh& bvh, const WideRay& ra, float t_min_a, float& t_max_a, LeafA&& leaf_a,
-                                            const WideRay& rb, float t_min_b, float& t_max_b, LeafB&& leaf_b) {
+GLINT_HOT_INLINE int traverse_wide_bvh_pair(const WideBvh& bvh, const Ray& ray_a, float t_min_a, float& t_max_a, LeafA&& leaf_a,
+                                            const Ray& ray_b, float t_min_b, float& t_max_b, LeafB&& leaf_b) {
     if (bvh.root.kind == wide_empty) return 0;
     if (bvh.root.kind != wide_node) return int(leaf_a(bvh.root, t_max_a)) | int(leaf_b(bvh.root, t_max_b)) << 1;
+    const WideRay ra(ray_a), rb(ray_b);  // prepared only for a BVH of more than a leaf, as traverse_wide_bvh
     WideTraversal a, b;
     while (!a.done && !b.done) {
         a.step<any_hit>(bvh, ra, t_min_a, t_max_a, leaf_a);

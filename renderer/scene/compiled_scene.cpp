@@ -328,7 +328,7 @@ int intersect_scene_pair(const CompiledScene& scene, const Ray& ra, Hit* ha, con
             const BlasLeafTest<false, K> leaf_a{blas, 0, ra, length_a, 0.0f, ha, deferred_a};
             const BlasLeafTest<false, K> leaf_b{blas, 0, rb, length_b, 0.0f, hb, deferred_b};
             const int found =
-                traverse_wide_bvh_pair<false>(blas.bvh, WideRay(ra), 0.0f, t_max_a, leaf_a, WideRay(rb), 0.0f, t_max_b, leaf_b);
+                traverse_wide_bvh_pair<false>(blas.bvh, ra, 0.0f, t_max_a, leaf_a, rb, 0.0f, t_max_b, leaf_b);
             bool found_a = (found & 1) || planes_a, found_b = (found & 2) || planes_b;
             if constexpr (media) {  // as intersect_scene's finish()
                 for (int i = 0; i < deferred_a.count; ++i) {
