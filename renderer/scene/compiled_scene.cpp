@@ -166,6 +166,19 @@ bool intersect_media_leaf(const Blas& blas, uint32_t inst_index, uint32_t block_
     return found;
 }
 
+/// The media leaves a query deferred (DeferredMedia), tested once its surfaces have shortened t_max; `found`
+/// says whether the query has a hit already (with `any_hit`, then none is tested). Returns whether it has
+/// one after them.
+template <bool any_hit>
+bool intersect_deferred_media(const DeferredMedia& deferred, float world_length, float t_min, float& t_max, Hit* hit,
+                              bool found) {
+    for (int i = 0; i < deferred.count && !(any_hit && found); ++i) {
+        const DeferredMedia::Entry& e = deferred.entries[i];
+        found |= intersect_media_leaf<any_hit>(*e.blas, e.instance, e.block, e.ray(), world_length, t_min, t_max, hit);
+    }
+    return found;
+}
+
 /// The leaf test of one BLAS's traversal (intersect_blas_inline): the nearest hit in a leaf block of the ray
 /// `r` (in the BLAS's space), shortening `tmax` to it; media leaves go to `deferred` while it has room.
 template <bool any_hit, uint32_t K>
@@ -260,10 +273,7 @@ bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, fl
     // Media met on the way, tested once the surfaces have shortened t_max.
     auto finish = [&](bool found) {
         if constexpr ((K & kernel_feature::media) != 0)
-            for (int i = 0; i < deferred.count && !(any_hit && found); ++i) {
-                const DeferredMedia::Entry& e = deferred.entries[i];
-                found |= intersect_media_leaf<any_hit>(*e.blas, e.instance, e.block, e.ray(), world_length, t_min, t_max, hit);
-            }
+            found = intersect_deferred_media<any_hit>(deferred, world_length, t_min, t_max, hit, found);
         return found;
     };
     // A scene of one group placed once, untransformed (no instances at all), has nothing for a TLAS to
@@ -331,14 +341,8 @@ int intersect_scene_pair(const CompiledScene& scene, const Ray& ra, Hit* ha, con
                 traverse_wide_bvh_pair<false>(blas.bvh, ra, 0.0f, t_max_a, leaf_a, rb, 0.0f, t_max_b, leaf_b);
             bool found_a = (found & 1) || planes_a, found_b = (found & 2) || planes_b;
             if constexpr (media) {  // as intersect_scene's finish()
-                for (int i = 0; i < deferred_a.count; ++i) {
-                    const DeferredMedia::Entry& e = deferred_a.entries[i];
-                    found_a |= intersect_media_leaf<false>(*e.blas, e.instance, e.block, e.ray(), length_a, 0.0f, t_max_a, ha);
-                }
-                for (int i = 0; i < deferred_b.count; ++i) {
-                    const DeferredMedia::Entry& e = deferred_b.entries[i];
-                    found_b |= intersect_media_leaf<false>(*e.blas, e.instance, e.block, e.ray(), length_b, 0.0f, t_max_b, hb);
-                }
+                found_a = intersect_deferred_media<false>(deferred_a, length_a, 0.0f, t_max_a, ha, found_a);
+                found_b = intersect_deferred_media<false>(deferred_b, length_b, 0.0f, t_max_b, hb, found_b);
             }
             return int(found_a) | int(found_b) << 1;
         }
