@@ -14,8 +14,8 @@ Vec3 random_vec(Rng& rng, float lo, float hi) {
 }
 
 /// A random scene of every bounded primitive kind, some in `groups` rotated, translated and scaled instances,
-/// with a plane below all if asked.
-Scene random_scene(uint64_t seed, int groups = 3, bool plane = false) {
+/// with a plane below all if asked; without moving spheres and media when `static_surfaces`.
+Scene random_scene(uint64_t seed, int groups = 3, bool plane = false, bool static_surfaces = false) {
     Rng rng(seed, 99);
     Scene s;
     uint32_t m = add_lambertian(s, Color(0.5f));
@@ -26,11 +26,11 @@ Scene random_scene(uint64_t seed, int groups = 3, bool plane = false) {
             Vec3 c = random_vec(rng, -20, 20);
             if (kind < 0.4f) {
                 SphereShape sp{DVec3(c), 0.1f + 2.0f * rng.next_float(), std::nullopt};
-                if (rng.next_float() < 0.3f) sp.center1 = DVec3(c + random_vec(rng, -2, 2));
+                if (rng.next_float() < 0.3f && !static_surfaces) sp.center1 = DVec3(c + random_vec(rng, -2, 2));
                 g.objects.push_back({sp, m});
             } else if (kind < 0.75f) {
                 g.objects.push_back({QuadShape{DVec3(c), random_vec(rng, -3, 3), random_vec(rng, -3, 3)}, m});
-            } else if (kind < 0.95f) {
+            } else if (kind < 0.95f || static_surfaces) {
                 g.objects.push_back({BoxShape{DVec3(c), DVec3(c + random_vec(rng, 0.1f, 3))}, m});
             } else {
                 g.objects.push_back({SphereShape{c, 1.0f + rng.next_float(), std::nullopt}, fog, 0.3f});
@@ -634,4 +634,90 @@ TEST(RayPairs, EachFindsWhatItFindsAloneBitForBit) {
     CompiledScene room = compile_ok(room_with_rotated_boxes(5, 3));
     EXPECT_NE(room.features.kernel_mask() & kernel_feature::transforms, 0u);
     EXPECT_GT(check_pairs<kernel_feature::transforms>(room, 5, 2000), 500);
+}
+
+namespace {
+
+/// intersect_bundle_kernel<K> on `c` against intersect_kernel<K> for each lane's ray alone, over `count`
+/// bundles of 1 to simd_width rays: most from origins within `lens` of a point, aimed within `jitter` of one
+/// direction towards `target` (± `target_size`), as a pixel's camera rays are; every fifth bundle of rays
+/// in random directions. The same hit bit for bit. Returns how many lanes hit, and in `coherent` how many
+/// bundles agree in every direction sign (those the bundle traversal takes).
+template <uint32_t K>
+int check_bundles(const CompiledScene& c, uint64_t seed, int count, Vec3 eye, float lens, Vec3 target, float target_size,
+                  float jitter, int* coherent) {
+    Rng rng(seed, 47);
+    int hits = 0;
+    *coherent = 0;
+    for (int i = 0; i < count; ++i) {
+        const int n = 1 + i % simd_width;
+        Ray r[simd_width];
+        Vec3 aim = normalize(target + target_size * random_vec(rng, -1, 1) - eye);
+        for (int k = 0; k < n; ++k) {
+            r[k].origin = eye + lens * random_vec(rng, -1, 1);
+            r[k].direction = i % 5 == 4 ? sample_uniform_sphere(Vec2(rng.next_float(), rng.next_float()))
+                                        : normalize(aim + jitter * random_vec(rng, -1, 1));
+            if (i % 11 == 3 && k == n - 1) r[k].direction.x = 0.0f;  // a zero component: no interval
+            r[k].key = rng.next_u32();
+        }
+        bool same_signs = true;
+        for (int k = 0; k < n; ++k)
+            for (int axis = 0; axis < 3; ++axis)
+                same_signs = same_signs && r[k].direction[axis] != 0.0f &&
+                             std::signbit(r[k].direction[axis]) == std::signbit(r[0].direction[axis]);
+        *coherent += same_signs;
+        Hit bundle[simd_width];
+        const int found = c.intersect_bundle_kernel<K>(r, n, bundle);
+        EXPECT_EQ(found >> n, 0) << "bundle " << i << ": a lane past the count";
+        for (int k = 0; k < n; ++k) {
+            Hit alone;
+            const bool hit = c.intersect_kernel<K>(r[k], 0.0f, infinity, &alone);
+            EXPECT_EQ(hit, ((found >> k) & 1) != 0) << "bundle " << i << " lane " << k;
+            if (!hit || ((found >> k) & 1) == 0) continue;
+            ++hits;
+            EXPECT_EQ(std::memcmp(&bundle[k].t, &alone.t, sizeof(float)), 0) << "bundle " << i << " lane " << k;
+            EXPECT_EQ(bundle[k].instance, alone.instance);
+            EXPECT_EQ(bundle[k].prim, alone.prim) << "bundle " << i << " lane " << k;
+            EXPECT_EQ(bundle[k].face, alone.face);
+            EXPECT_EQ(std::memcmp(&bundle[k].uv, &alone.uv, sizeof(Vec2)), 0);
+            EXPECT_EQ(bundle[k].kind, alone.kind);
+        }
+    }
+    return hits;
+}
+
+}  // namespace
+
+// The stream kernels find a group of camera rays' first hits in one bundle query
+// (CompiledScene::intersect_bundle_kernel): one traversal for all, its nodes tested with the bundle's
+// interval. Each lane must find exactly what it finds alone: on the cover (spheres and the plane, camera-like
+// bundles from its eye and bundles from points inside the field), in a scene of quads, boxes and spheres
+// of one group, and where the kernel or the scene takes no bundle (the rays then go two at a time).
+TEST(RayBundles, EachLaneFindsWhatItFindsAloneBitForBit) {
+    CompiledScene cover = compile_ok(*make_builtin_scene("cover"));
+    ASSERT_EQ(cover.features.kernel_mask(), 0u);
+    EXPECT_TRUE(cover.bundle_ready_kernel<0>());
+    int coherent = 0;
+    // A pixel's camera rays: the lens is 0.05 across, a pixel about 0.0008 radians.
+    EXPECT_GT(check_bundles<0>(cover, 1, 4000, Vec3(13, 2, 3), 0.05f, Vec3(0), 12.0f, 0.0008f, &coherent), 9000);
+    EXPECT_GT(coherent, 2800);
+    // Wider bundles from inside the field (every lane from nearly one point): more leaves, more plane hits.
+    EXPECT_GT(check_bundles<0>(cover, 2, 4000, Vec3(1, 0.3f, 1), 0.01f, Vec3(0, -0.5f, 0), 8.0f, 0.05f, &coherent), 8000);
+    EXPECT_GT(coherent, 2000);
+    for (uint64_t seed = 1; seed <= 2; ++seed) {
+        CompiledScene c = compile_ok(random_scene(seed, 0, true, true));
+        ASSERT_EQ(c.features.kernel_mask(), 0u);
+        EXPECT_TRUE(c.bundle_ready_kernel<0>());
+        EXPECT_GT(check_bundles<0>(c, seed, 3000, Vec3(0, 5, 30), 0.2f, Vec3(0), 20.0f, 0.01f, &coherent), 5000);
+        EXPECT_GT(coherent, 1500);
+    }
+    // Kernels with motion or media, and scenes with instances, take no bundle: the same hits two at a time.
+    constexpr uint32_t one_group = kernel_feature::motion | kernel_feature::media;
+    CompiledScene moving = compile_ok(random_scene(3, 0, true));
+    EXPECT_FALSE(moving.bundle_ready_kernel<one_group>());
+    EXPECT_GT(check_bundles<one_group>(moving, 3, 1000, Vec3(0, 5, 30), 0.2f, Vec3(0), 20.0f, 0.01f, &coherent), 1000);
+    CompiledScene room = compile_ok(room_with_rotated_boxes(5, 3));
+    EXPECT_FALSE(room.bundle_ready_kernel<kernel_feature::transforms>());
+    EXPECT_GT(check_bundles<kernel_feature::transforms>(room, 5, 1000, Vec3(0, 0, 30), 0.2f, Vec3(0), 10.0f, 0.01f, &coherent),
+              2000);
 }

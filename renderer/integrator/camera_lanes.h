@@ -11,6 +11,7 @@
 #include "math/wide_sampling.h"
 
 #include <algorithm>
+#include <type_traits>
 
 namespace glint {
 
@@ -82,11 +83,18 @@ GLINT_HOT_INLINE void generate_rays_wide(const Camera& cam, WideF fx, WideF fy, 
 
 /// Hands out the camera rays and samplers of a stream's items [begin, end) in order, each exactly what
 /// PathSampler(stream.sampler, stream.seed, pixel, sample) and camera_ray() give; with the independent
-/// sampler it makes them simd_width at a time.
+/// sampler it makes them simd_width at a time. Given a `Bundle` (an intersect with bundle(rays, count,
+/// hits), as KernelIntersect's), it also finds each group's first hits in one bundle query: consecutive
+/// items are mostly one pixel's samples, whose rays go nearly the same way.
+template <class Bundle = void>
 class CameraRayQueue {
 public:
-    CameraRayQueue(const SampleStream& stream, int64_t begin, int64_t end)
-        : m_stream(stream), m_pixel(begin / stream.count), m_sample(static_cast<int>(begin % stream.count)), m_left(end - begin) {}
+    CameraRayQueue(const SampleStream& stream, int64_t begin, int64_t end, const Bundle* bundle = nullptr)
+        : m_stream(stream), m_pixel(begin / stream.count), m_sample(static_cast<int>(begin % stream.count)), m_left(end - begin),
+          m_bundle(bundle) {}
+
+    /// Whether next() gives the first hits (a Bundle was given).
+    bool first_hits() const { return m_bundle != nullptr; }
 
     /// The next item's camera ray and its sampler as camera_ray() leaves it. Precondition: an item is left.
     GLINT_HOT_INLINE void next(Ray* ray, PathSampler* sampler) {
@@ -95,9 +103,23 @@ public:
         *sampler = m_sampler[m_pos];
         ++m_pos;
     }
+    /// next(), with the ray's nearest hit in `hit` and whether it has one. Precondition: first_hits().
+    GLINT_HOT_INLINE void next(Ray* ray, PathSampler* sampler, Hit* hit, bool* found) {
+        if (m_pos == m_count) refill();
+        *ray = m_ray[m_pos];
+        *sampler = m_sampler[m_pos];
+        *found = (m_found >> m_pos & 1) != 0;
+        if (*found) *hit = m_hit[m_pos];
+        ++m_pos;
+    }
 
 private:
     void refill() {
+        make_rays();
+        if constexpr (!std::is_void_v<Bundle>)
+            if (m_bundle) m_found = m_bundle->bundle(m_ray, m_count, m_hit);
+    }
+    void make_rays() {
         const int count = static_cast<int>(std::min<int64_t>(simd_width, m_left));
         m_left -= count;
         m_pos = 0;
@@ -150,8 +172,11 @@ private:
     int m_sample;
     int64_t m_left;
     int m_pos = 0, m_count = 0;
+    const Bundle* m_bundle;
+    int m_found = 0;
     Ray m_ray[simd_width];
     PathSampler m_sampler[simd_width];
+    Hit m_hit[simd_width];
 };
 
 }  // namespace glint

@@ -419,25 +419,44 @@ void trace_stream_of(const CompiledScene& scene, Intersect&& intersect, const Sa
     static_assert(N == 2, "the loop below steps a pair");
     const int n = static_cast<int>(end - begin);
     TextureResources resources = scene.texture_resources();
-    CameraRayQueue camera(stream, begin, end);
+    // With an intersect that traces bundles, the camera rays' first hits come from one bundle query per
+    // simd_width of them (a pixel's samples, mostly), and each path starts at its second segment.
+    using Queue = std::conditional_t<requires { intersect.bundle(nullptr, 0, nullptr); }, std::remove_cvref_t<Intersect>, void>;
+    const Queue* bundle = nullptr;
+    if constexpr (!std::is_void_v<Queue>)
+        if (max_depth > 0 && intersect.bundle_ready()) bundle = &intersect;
+    CameraRayQueue<Queue> camera(stream, begin, end, bundle);
     // The camera rays of the next group are taken before the current group is traced, so that their
     // copies overlap its first segments.
     PathSampler next_sampler[N];
     Ray next_ray[N];
+    Hit next_hit[N];
+    bool next_found[N];
     auto prepare = [&](int first) {
-        for (int i = 0; i < std::min(N, n - first); ++i) camera.next(&next_ray[i], &next_sampler[i]);
+        for (int i = 0; i < std::min(N, n - first); ++i)
+            if (bundle)
+                camera.next(&next_ray[i], &next_sampler[i], &next_hit[i], &next_found[i]);
+            else
+                camera.next(&next_ray[i], &next_sampler[i]);
     };
     prepare(0);
     for (int first = 0; first < n; first += N) {
         const int m = std::min(N, n - first);
         Path path[N];
         PathSampler sampler[N];
+        bool first_found[N];
         for (int i = 0; i < m; ++i) {
             sampler[i] = next_sampler[i];
             path[i].ray = next_ray[i];
+            if (bundle) path[i].hit = next_hit[i], first_found[i] = next_found[i];
         }
         if (first + N < n) prepare(first + N);
         for (int i = 0; i < N; ++i) path[i].done = i >= m || max_depth <= 0;
+        if (bundle)  // the first segment, its hit found: as trace() with that hit
+            for (int i = 0; i < m; ++i) {
+                path[i].begin_segment(sampler[i]);
+                if (path[i].end_segment(scene, first_found[i])) path[i].scatter(scene, resources, max_depth, sampler[i]);
+            }
         // Both paths a segment at a time while both go on, then the longer alone.
         while (!path[0].done && !path[1].done) {
             bool hit0, hit1;
@@ -478,7 +497,7 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
     constexpr int W = simd_width;
     const int n = static_cast<int>(end - begin);
     TextureResources resources = scene.texture_resources();
-    CameraRayQueue camera(stream, begin, end);
+    CameraRayQueue<> camera(stream, begin, end);
     int next = 0;
     Path path[W];
     PathSampler sampler[W];
@@ -580,7 +599,7 @@ void trace_stream_room(const CompiledScene& scene, const SampleStream& stream, i
     constexpr int W = simd_width;
     const int n = static_cast<int>(end - begin);
     TextureResources resources = scene.texture_resources();
-    CameraRayQueue camera(stream, begin, end);
+    CameraRayQueue<> camera(stream, begin, end);
     const RoomLanes room = RoomLanes::of(scene);
     int next = 0;
     Path path[W];

@@ -16,6 +16,8 @@ struct KernelIntersect {
     const CompiledScene& scene;
     bool operator()(const Ray& r, Hit* hit) const { return scene.intersect_kernel<K>(r, 0.0f, infinity, hit); }
     int pair(const Ray& a, Hit* hit_a, const Ray& b, Hit* hit_b) const { return scene.intersect_pair_kernel<K>(a, hit_a, b, hit_b); }
+    bool bundle_ready() const { return scene.bundle_ready_kernel<K>(); }
+    int bundle(const Ray* rays, int count, Hit* hits) const { return scene.intersect_bundle_kernel<K>(rays, count, hits); }
 };
 
 template <uint32_t K>

@@ -350,6 +350,210 @@ int intersect_scene_pair(const CompiledScene& scene, const Ray& ra, Hit* ha, con
     return int(found_a) | int(intersect_scene<false, K>(scene, rb, 0.0f, infinity, hb)) << 1;
 }
 
+/// Whether intersect_scene_bundle<K> can trace the scene's rays as bundles: a scene of one untransformed
+/// group (no TLAS) whose BLAS is more than a leaf, in a kernel without motion or media (every lane then
+/// meets the same static surfaces, and no free flight depends on the ray).
+template <uint32_t K>
+bool bundle_ready(const CompiledScene& scene) {
+    if constexpr ((K & (kernel_feature::transforms | kernel_feature::motion | kernel_feature::media)) != 0) return false;
+    return scene.instances.size() == 1 && scene.blases[scene.instances[0].blas].bvh.root.kind == wide_node;
+}
+
+/// intersect_scene<false, K> over (0, infinity) for simd_width rays at once that go nearly the same way (a
+/// pixel's camera rays): one traversal of the BLAS for all of them, its nodes tested with the bundle's
+/// interval (Boulos et al. 2006) rather than ray by ray, and its sphere leaves a sphere at a time against
+/// every lane. Lanes from `count` on repeat ray 0; only hits[0, count) are written. Returns the lanes with
+/// a hit.
+///
+/// Each lane finds what it finds alone: the interval test enters every child that any lane's own slab test
+/// would (the lanes' origins and reciprocals bound, and IEEE operations are monotonic in each operand, so
+/// the interval's near distance is at most each lane's and its far one at least), and a leaf's lanes run
+/// the one-ray test's arithmetic per lane, so every lane meets every primitive it would alone, and keeps
+/// the nearest (a tie within a block to the lower lane, as alone). A bundle whose lanes differ in an axis's
+/// direction sign, or with a zero direction component, has no such interval: its rays go two at a time.
+template <uint32_t K>
+int intersect_scene_bundle(const CompiledScene& scene, const Ray* rays, int count, Hit* hits) {
+    using F = WideF;
+    using V = V3<F>;
+    constexpr int W = simd_width;
+    auto two_at_a_time = [&] {
+        int found = 0;
+        for (int i = 0; i < count; i += 2) {
+            if (i + 1 < count)
+                found |= intersect_scene_pair<K>(scene, rays[i], &hits[i], rays[i + 1], &hits[i + 1]) << i;
+            else if (intersect_scene<false, K>(scene, rays[i], 0.0f, infinity, &hits[i]))
+                found |= 1 << i;
+        }
+        return found;
+    };
+    if (!bundle_ready<K>(scene)) return two_at_a_time();
+    alignas(32) float o[3][W], d[3][W], tmax[W];
+    int found = 0;
+    for (int i = 0; i < W; ++i) {
+        const Ray& r = rays[i < count ? i : 0];
+        for (int axis = 0; axis < 3; ++axis) o[axis][i] = r.origin[axis], d[axis][i] = r.direction[axis];
+        tmax[i] = infinity;
+        Hit plane;
+        if (intersect_planes(scene.planes, r, 0.0f, tmax[i], &plane)) {
+            found |= 1 << i;
+            if (i < count) hits[i] = plane;
+        }
+    }
+    // Per axis: the direction's sign (the same in every lane, else no interval) and the bounds of the lanes'
+    // origins and reciprocals.
+    float o_lo[3], o_hi[3], inv_lo[3], inv_hi[3];
+    int near_row[3], far_row[3];
+    bool coherent = true;
+    for (int axis = 0; axis < 3; ++axis) {
+        float inv0 = 1.0f / d[axis][0];
+        o_lo[axis] = o_hi[axis] = o[axis][0];
+        inv_lo[axis] = inv_hi[axis] = inv0;
+        for (int i = 1; i < W; ++i) {
+            float inv = 1.0f / d[axis][i];
+            o_lo[axis] = std::min(o_lo[axis], o[axis][i]), o_hi[axis] = std::max(o_hi[axis], o[axis][i]);
+            inv_lo[axis] = std::min(inv_lo[axis], inv), inv_hi[axis] = std::max(inv_hi[axis], inv);
+        }
+        coherent = coherent && std::isfinite(inv_lo[axis]) && std::isfinite(inv_hi[axis]) &&
+                   std::isfinite(o_lo[axis]) && std::isfinite(o_hi[axis]) && (inv_lo[axis] > 0.0f || inv_hi[axis] < 0.0f);
+        near_row[axis] = inv0 > 0.0f ? axis : axis + 3;
+        far_row[axis] = inv0 > 0.0f ? axis + 3 : axis;
+    }
+    if (!coherent) return two_at_a_time();
+    // The near plane's distance is least from the origin farthest along the direction, the far plane's
+    // greatest from the nearest one; each is then scaled by the reciprocal that makes it least or greatest.
+    F o_near[3], o_far[3], inv_small[3], inv_large[3];
+    for (int axis = 0; axis < 3; ++axis) {
+        const bool positive = near_row[axis] == axis;
+        o_near[axis] = F(positive ? o_hi[axis] : o_lo[axis]);
+        o_far[axis] = F(positive ? o_lo[axis] : o_hi[axis]);
+        inv_small[axis] = F(inv_lo[axis]);
+        inv_large[axis] = F(inv_hi[axis]);
+    }
+    // dist * inv is least at inv_lo when dist >= 0 and at inv_hi when dist < 0 (whatever the sign of inv).
+    auto least = [&](F dist, int axis) { return dist * select(dist >= F(0.0f), inv_small[axis], inv_large[axis]); };
+    auto greatest = [&](F dist, int axis) { return dist * select(dist >= F(0.0f), inv_large[axis], inv_small[axis]); };
+
+    const V O = V::load(o[0], o[1], o[2]), D = V::load(d[0], d[1], d[2]);
+    const F a = dot(D, D);
+    F T = F::load(tmax);
+    float t_hi = infinity;  // the largest of the lanes' t_max: what the interval's exit is cut at
+    alignas(32) uint32_t prim[W];
+    int sphere_hits = 0;  // lanes whose nearest hit so far is a sphere, prim[lane]
+
+    const Blas& blas = scene.blases[scene.instances[0].blas];
+    const WideBvh& bvh = blas.bvh;
+    WideTraversal::Entry stack[(wide_width - 1) * 80];
+    int top = 0;
+    uint32_t current = pack_wide_ref(bvh.root);
+    for (;;) {
+        if ((current >> wide_index_bits) == wide_node) {
+            const WideNode& node = bvh.nodes[current & (wide_index_limit - 1)];
+            F nx = least(F::load(node.bounds[near_row[0]]) - o_near[0], 0);
+            F ny = least(F::load(node.bounds[near_row[1]]) - o_near[1], 1);
+            F nz = least(F::load(node.bounds[near_row[2]]) - o_near[2], 2);
+            F fx = greatest(F::load(node.bounds[far_row[0]]) - o_far[0], 0);
+            F fy = greatest(F::load(node.bounds[far_row[1]]) - o_far[1], 1);
+            F fz = greatest(F::load(node.bounds[far_row[2]]) - o_far[2], 2);
+            F enter = max_or_second(nx, max_or_second(ny, max_or_second(nz, F(0.0f))));
+            F exit = min_or_second(fx, min_or_second(fy, min_or_second(fz, F(t_hi))));
+            int mask = (enter <= exit * F(1.00000024f)).bits() & node.occupied;
+            if (mask != 0) {
+                alignas(32) float distance[wide_width];
+                enter.store(distance);
+                int i0 = std::countr_zero(static_cast<unsigned>(mask));
+                mask &= mask - 1;
+                if (mask == 0) {
+                    current = node.child[i0];
+                    continue;
+                }
+                WideTraversal::Entry entered[wide_width];
+                int n = 0;
+                entered[n++] = {distance[i0], node.child[i0]};
+                for (; mask; mask &= mask - 1) {
+                    int i = std::countr_zero(static_cast<unsigned>(mask));
+                    entered[n++] = {distance[i], node.child[i]};
+                }
+                // Farthest first onto the stack; the nearest is visited next.
+                for (int x = 1; x < n; ++x)
+                    for (int y = x; y > 0 && entered[y - 1].distance < entered[y].distance; --y) std::swap(entered[y - 1], entered[y]);
+                for (int x = 0; x < n - 1; ++x) stack[top++] = entered[x];
+                current = entered[n - 1].child;
+                continue;
+            }
+        } else {
+            const WideRef leaf = unpack_wide_ref(current);
+            if (leaf.kind == leaf_spheres) {
+                const SphereBlock& block = blas.sphere_blocks[leaf.index];
+                int updated = 0;
+                for (int j = 0; j < W && block.prim[j] != ~0u; ++j) {
+                    // intersect_sphere_block's arithmetic for sphere j, a lane per ray.
+                    V f = O - V::broadcast(block.cx[j], block.cy[j], block.cz[j]);
+                    float r = block.radius[j];
+                    F b = dot(f, D);
+                    F rr(r * r);
+                    F cc = dot(f, f) - rr;
+                    V l = f - (b / a) * D;
+                    F disc = a * (rr - dot(l, l));
+                    typename F::Mask real = disc >= F(0.0f);
+                    if (!real.any()) continue;
+                    F q = -(b + copysign(sqrt(disc), b));
+                    typename F::Mask tangent = q == F(0.0f);
+                    F t0 = select(tangent, F(0.0f), cc / q), t1 = select(tangent, F(0.0f), q / a);
+                    typename F::Mask swap = t0 > t1;
+                    F lo = select(swap, t1, t0), hi = select(swap, t0, t1);
+                    typename F::Mask lo_ok = (lo > F(0.0f)) & (lo < T), hi_ok = (hi > F(0.0f)) & (hi < T);
+                    typename F::Mask take = real & (lo_ok | hi_ok);
+                    int bits = take.bits();
+                    if (!bits) continue;
+                    T = select(take, select(lo_ok, lo, hi), T);
+                    updated |= bits;
+                    for (int lanes = bits; lanes; lanes &= lanes - 1) prim[std::countr_zero(static_cast<unsigned>(lanes))] = block.prim[j];
+                }
+                if (updated) {
+                    sphere_hits |= updated;
+                    found |= updated;
+                    T.store(tmax);
+                    t_hi = tmax[0];
+                    for (int i = 1; i < W; ++i) t_hi = std::max(t_hi, tmax[i]);
+                }
+            } else {
+                // Quads and boxes: each lane's own block test (they are rare in scenes bundles go through).
+                T.store(tmax);
+                DeferredMedia unused;
+                for (int i = 0; i < W; ++i) {
+                    const Ray& r = rays[i < count ? i : 0];
+                    Hit h;
+                    const BlasLeafTest<false, K> test{blas, 0, r, 1.0f, 0.0f, &h, unused};
+                    if (test(leaf, tmax[i])) {
+                        found |= 1 << i;
+                        sphere_hits &= ~(1 << i);
+                        if (i < count) hits[i] = h;
+                    }
+                }
+                T = F::load(tmax);
+                t_hi = tmax[0];
+                for (int i = 1; i < W; ++i) t_hi = std::max(t_hi, tmax[i]);
+            }
+        }
+        // The next entry that starts before some lane's nearest hit so far.
+        for (;;) {
+            if (top == 0) goto done;
+            const WideTraversal::Entry& e = stack[--top];
+            if (e.distance <= t_hi * 1.00000024f) {
+                current = e.child;
+                break;
+            }
+        }
+    }
+done:
+    T.store(tmax);
+    for (int lanes = sphere_hits & ((1 << count) - 1); lanes; lanes &= lanes - 1) {
+        int i = std::countr_zero(static_cast<unsigned>(lanes));
+        hits[i] = {tmax[i], 0, prim[i], Vec2(0.0f), 0, SurfaceKind::closed};
+    }
+    return found & ((1 << count) - 1);
+}
+
 /// Whether a surface lies along the ray in (0, t_max) in one BLAS (the ray in its object space), adding to
 /// `optical_depth` the density times the world length of the ray's part inside each medium before t_max.
 /// With `leaf_root`, a BLAS of one leaf block is tested inline (as intersect_blas). `wide`, when given, is `r`
@@ -444,6 +648,16 @@ int CompiledScene::intersect_pair_kernel(const Ray& a, Hit* hit_a, const Ray& b,
 }
 
 template <uint32_t K>
+bool CompiledScene::bundle_ready_kernel() const {
+    return bundle_ready<K>(*this);
+}
+
+template <uint32_t K>
+int CompiledScene::intersect_bundle_kernel(const Ray* rays, int count, Hit* hits) const {
+    return intersect_scene_bundle<K>(*this, rays, count, hits);
+}
+
+template <uint32_t K>
 float CompiledScene::transmittance_kernel(const Ray& ray, float t_max) const {
     return scene_transmittance<K>(*this, ray, t_max);
 }
@@ -456,6 +670,8 @@ float CompiledScene::transmittance(const Ray& ray, float t_max) const {
 #define GLINT_INTERSECT_KERNEL(K)                                                              \
     template bool CompiledScene::intersect_kernel<K>(const Ray&, float, float, Hit*) const;    \
     template int CompiledScene::intersect_pair_kernel<K>(const Ray&, Hit*, const Ray&, Hit*) const; \
+    template bool CompiledScene::bundle_ready_kernel<K>() const;                                   \
+    template int CompiledScene::intersect_bundle_kernel<K>(const Ray*, int, Hit*) const;           \
     template float CompiledScene::transmittance_kernel<K>(const Ray&, float) const;           \
     template ShadingPoint CompiledScene::shading_point_kernel<K>(const Ray&, const Hit&, uint32_t*) const;
 GLINT_INTERSECT_KERNEL(0) GLINT_INTERSECT_KERNEL(1) GLINT_INTERSECT_KERNEL(2) GLINT_INTERSECT_KERNEL(3) GLINT_INTERSECT_KERNEL(4) GLINT_INTERSECT_KERNEL(5) GLINT_INTERSECT_KERNEL(6) GLINT_INTERSECT_KERNEL(7)

@@ -189,6 +189,16 @@ public:
     /// and 1.
     template <uint32_t K>
     int intersect_pair_kernel(const Ray& a, Hit* hit_a, const Ray& b, Hit* hit_b) const;
+    /// Whether intersect_bundle_kernel<K> traces its rays as one bundle in this scene: one untransformed group
+    /// of more than a leaf, and K without motion or media. Else it traces them two at a time.
+    template <uint32_t K>
+    bool bundle_ready_kernel() const;
+    /// intersect_kernel<K>(r, 0, infinity, &hit) for simd_width rays rays[0, count) that go nearly the same
+    /// way (a pixel's camera rays), traversed together as one bundle where bundle_ready_kernel<K>() and
+    /// their directions agree in sign: each lane finds the hit it finds alone. Returns the lanes with a hit;
+    /// hits[lane] is written for those (and may be for others). Precondition: 0 < count <= simd_width.
+    template <uint32_t K>
+    int intersect_bundle_kernel(const Ray* rays, int count, Hit* hits) const;
     /// For a scene packet_ready(): the closest hits in (0, infinity) of the packet's rays, in hits[lane] for
     /// each lane whose bit the result sets, bit for bit what intersect_kernel() finds for each ray alone
     /// with every kernel that compiles in transforms (lanes without a hit leave hits[lane] as it was).
