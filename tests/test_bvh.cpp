@@ -705,8 +705,12 @@ TEST(RayBundles, EachLaneFindsWhatItFindsAloneBitForBit) {
     EXPECT_GT(check_bundles<0>(cover, 2, 4000, Vec3(1, 0.3f, 1), 0.01f, Vec3(0, -0.5f, 0), 8.0f, 0.05f, &coherent), 8000);
     EXPECT_GT(coherent, 2000);
     for (uint64_t seed = 1; seed <= 2; ++seed) {
-        CompiledScene c = compile_ok(random_scene(seed, 0, true, true));
+        Scene s = random_scene(seed, 0, true, true);
+        if (seed == 2)  // a plane along no axis too, tested lane by lane
+            s.groups[0].objects.push_back({PlaneShape{DVec3(0, 0, -25), normalize(Vec3(0.2f, 0.3f, 1.0f))}, 0});
+        CompiledScene c = compile_ok(s);
         ASSERT_EQ(c.features.kernel_mask(), 0u);
+        ASSERT_EQ(c.planes.size(), seed);
         EXPECT_TRUE(c.bundle_ready_kernel<0>());
         EXPECT_GT(check_bundles<0>(c, seed, 3000, Vec3(0, 5, 30), 0.2f, Vec3(0), 20.0f, 0.01f, &coherent), 5000);
         EXPECT_GT(coherent, 1500);

@@ -388,57 +388,88 @@ int intersect_scene_bundle(const CompiledScene& scene, const Ray* rays, int coun
     };
     if (!bundle_ready<K>(scene)) return two_at_a_time();
     alignas(32) float o[3][W], d[3][W], tmax[W];
-    int found = 0;
     for (int i = 0; i < W; ++i) {
         const Ray& r = rays[i < count ? i : 0];
         for (int axis = 0; axis < 3; ++axis) o[axis][i] = r.origin[axis], d[axis][i] = r.direction[axis];
-        tmax[i] = infinity;
-        Hit plane;
-        if (intersect_planes(scene.planes, r, 0.0f, tmax[i], &plane)) {
-            found |= 1 << i;
-            if (i < count) hits[i] = plane;
-        }
     }
+    const V O = V::load(o[0], o[1], o[2]), D = V::load(d[0], d[1], d[2]);
     // Per axis: the direction's sign (the same in every lane, else no interval) and the bounds of the lanes'
-    // origins and reciprocals.
-    float o_lo[3], o_hi[3], inv_lo[3], inv_hi[3];
-    int near_row[3], far_row[3];
-    bool coherent = true;
-    for (int axis = 0; axis < 3; ++axis) {
-        float inv0 = 1.0f / d[axis][0];
-        o_lo[axis] = o_hi[axis] = o[axis][0];
-        inv_lo[axis] = inv_hi[axis] = inv0;
-        for (int i = 1; i < W; ++i) {
-            float inv = 1.0f / d[axis][i];
-            o_lo[axis] = std::min(o_lo[axis], o[axis][i]), o_hi[axis] = std::max(o_hi[axis], o[axis][i]);
-            inv_lo[axis] = std::min(inv_lo[axis], inv), inv_hi[axis] = std::max(inv_hi[axis], inv);
-        }
-        coherent = coherent && std::isfinite(inv_lo[axis]) && std::isfinite(inv_hi[axis]) &&
-                   std::isfinite(o_lo[axis]) && std::isfinite(o_hi[axis]) && (inv_lo[axis] > 0.0f || inv_hi[axis] < 0.0f);
-        near_row[axis] = inv0 > 0.0f ? axis : axis + 3;
-        far_row[axis] = inv0 > 0.0f ? axis + 3 : axis;
-    }
-    if (!coherent) return two_at_a_time();
-    // The near plane's distance is least from the origin farthest along the direction, the far plane's
-    // greatest from the nearest one; each is then scaled by the reciprocal that makes it least or greatest.
+    // origins and reciprocals (1 / d, as WideRay takes them).
+    const V inv{F(1.0f) / D.x, F(1.0f) / D.y, F(1.0f) / D.z};
+    auto least_of = [](F v) {
+        alignas(32) float x[W];
+        v.store(x);
+        float m = x[0];
+        for (int i = 1; i < W; ++i) m = std::min(m, x[i]);
+        return m;
+    };
+    auto greatest_of = [](F v) {
+        alignas(32) float x[W];
+        v.store(x);
+        float m = x[0];
+        for (int i = 1; i < W; ++i) m = std::max(m, x[i]);
+        return m;
+    };
+    const F* inv_axis[3] = {&inv.x, &inv.y, &inv.z};
+    const F* o_axis[3] = {&O.x, &O.y, &O.z};
+    const F* d_axis[3] = {&D.x, &D.y, &D.z};
     F o_near[3], o_far[3], inv_small[3], inv_large[3];
+    int near_row[3], far_row[3];
     for (int axis = 0; axis < 3; ++axis) {
-        const bool positive = near_row[axis] == axis;
-        o_near[axis] = F(positive ? o_hi[axis] : o_lo[axis]);
-        o_far[axis] = F(positive ? o_lo[axis] : o_hi[axis]);
-        inv_small[axis] = F(inv_lo[axis]);
-        inv_large[axis] = F(inv_hi[axis]);
+        const F v = *inv_axis[axis];
+        // Every lane's reciprocal finite (no zero component) and of one sign.
+        const int negative = sign_mask(v).bits();
+        if ((negative != 0 && negative != (1 << W) - 1) || (abs(v) < F(infinity)).bits() != (1 << W) - 1 ||
+            (abs(*o_axis[axis]) < F(infinity)).bits() != (1 << W) - 1)
+            return two_at_a_time();
+        // The near plane's distance is least from the origin farthest along the direction, the far plane's
+        // greatest from the nearest one; each is then scaled by the reciprocal that makes it least or greatest.
+        const bool positive = negative == 0;
+        const float o_lo = least_of(*o_axis[axis]), o_hi = greatest_of(*o_axis[axis]);
+        near_row[axis] = positive ? axis : axis + 3;
+        far_row[axis] = positive ? axis + 3 : axis;
+        o_near[axis] = F(positive ? o_hi : o_lo);
+        o_far[axis] = F(positive ? o_lo : o_hi);
+        inv_small[axis] = F(least_of(v));
+        inv_large[axis] = F(greatest_of(v));
     }
     // dist * inv is least at inv_lo when dist >= 0 and at inv_hi when dist < 0 (whatever the sign of inv).
     auto least = [&](F dist, int axis) { return dist * select(dist >= F(0.0f), inv_small[axis], inv_large[axis]); };
     auto greatest = [&](F dist, int axis) { return dist * select(dist >= F(0.0f), inv_large[axis], inv_small[axis]); };
 
-    const V O = V::load(o[0], o[1], o[2]), D = V::load(d[0], d[1], d[2]);
+    // What each lane's nearest hit so far is: a plane (plane_index), a sphere (prim), or another primitive
+    // whose Hit is written already; the bits are exclusive.
+    int plane_best = 0, sphere_best = 0, written_best = 0;
+    alignas(32) uint32_t prim[W], plane_index[W];
+    F T(infinity);
+    // The planes first, as intersect_planes(): an axis-aligned one in lanes, with intersect_axis_plane's
+    // arithmetic.
+    for (uint32_t p = 0; p < scene.planes.size(); ++p) {
+        const PlanePrim& plane = scene.planes[p];
+        int took = 0;
+        if (plane.axis >= 0) {
+            const float n = component(plane.plane.normal, plane.axis);
+            const F denom = F(n) * *d_axis[plane.axis];
+            const F offset = F(component(plane.plane.point, plane.axis)) - *o_axis[plane.axis];
+            const F num = F(n) * offset;
+            const typename F::Mask certain = abs(num) > F(gamma_bound(4)) * (F(std::fabs(n)) * abs(offset));
+            const F th = num / denom;
+            const typename F::Mask take = certain & (th > F(0.0f)) & (th < T);
+            took = take.bits();
+            T = select(take, th, T);
+        } else {
+            T.store(tmax);
+            for (int i = 0; i < W; ++i) {
+                float t;
+                if (intersect_plane(plane.plane, rays[i < count ? i : 0], 0.0f, tmax[i], &t)) tmax[i] = t, took |= 1 << i;
+            }
+            T = F::load(tmax);
+        }
+        for (int lanes = took; lanes; lanes &= lanes - 1) plane_index[std::countr_zero(static_cast<unsigned>(lanes))] = p;
+        plane_best |= took;
+    }
     const F a = dot(D, D);
-    F T = F::load(tmax);
-    float t_hi = infinity;  // the largest of the lanes' t_max: what the interval's exit is cut at
-    alignas(32) uint32_t prim[W];
-    int sphere_hits = 0;  // lanes whose nearest hit so far is a sphere, prim[lane]
+    float t_hi = greatest_of(T);  // the largest of the lanes' t_max: what the interval's exit is cut at
 
     const Blas& blas = scene.blases[scene.instances[0].blas];
     const WideBvh& bvh = blas.bvh;
@@ -510,11 +541,9 @@ int intersect_scene_bundle(const CompiledScene& scene, const Ray* rays, int coun
                     for (int lanes = bits; lanes; lanes &= lanes - 1) prim[std::countr_zero(static_cast<unsigned>(lanes))] = block.prim[j];
                 }
                 if (updated) {
-                    sphere_hits |= updated;
-                    found |= updated;
-                    T.store(tmax);
-                    t_hi = tmax[0];
-                    for (int i = 1; i < W; ++i) t_hi = std::max(t_hi, tmax[i]);
+                    sphere_best |= updated;
+                    plane_best &= ~updated, written_best &= ~updated;
+                    t_hi = greatest_of(T);
                 }
             } else {
                 // Quads and boxes: each lane's own block test (they are rare in scenes bundles go through).
@@ -525,14 +554,13 @@ int intersect_scene_bundle(const CompiledScene& scene, const Ray* rays, int coun
                     Hit h;
                     const BlasLeafTest<false, K> test{blas, 0, r, 1.0f, 0.0f, &h, unused};
                     if (test(leaf, tmax[i])) {
-                        found |= 1 << i;
-                        sphere_hits &= ~(1 << i);
+                        written_best |= 1 << i;
+                        plane_best &= ~(1 << i), sphere_best &= ~(1 << i);
                         if (i < count) hits[i] = h;
                     }
                 }
                 T = F::load(tmax);
-                t_hi = tmax[0];
-                for (int i = 1; i < W; ++i) t_hi = std::max(t_hi, tmax[i]);
+                t_hi = greatest_of(T);
             }
         }
         // The next entry that starts before some lane's nearest hit so far.
@@ -546,12 +574,17 @@ int intersect_scene_bundle(const CompiledScene& scene, const Ray* rays, int coun
         }
     }
 done:
+    const int lanes_in = (1 << count) - 1;
     T.store(tmax);
-    for (int lanes = sphere_hits & ((1 << count) - 1); lanes; lanes &= lanes - 1) {
+    for (int lanes = sphere_best & lanes_in; lanes; lanes &= lanes - 1) {
         int i = std::countr_zero(static_cast<unsigned>(lanes));
         hits[i] = {tmax[i], 0, prim[i], Vec2(0.0f), 0, SurfaceKind::closed};
     }
-    return found & ((1 << count) - 1);
+    for (int lanes = plane_best & lanes_in; lanes; lanes &= lanes - 1) {
+        int i = std::countr_zero(static_cast<unsigned>(lanes));
+        hits[i] = {tmax[i], plane_hit, plane_index[i], Vec2(0.0f), 0, SurfaceKind::planar};
+    }
+    return (sphere_best | plane_best | written_best) & lanes_in;
 }
 
 /// Whether a surface lies along the ray in (0, t_max) in one BLAS (the ray in its object space), adding to
