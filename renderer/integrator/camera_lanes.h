@@ -93,8 +93,6 @@ public:
         : m_stream(stream), m_pixel(begin / stream.count), m_sample(static_cast<int>(begin % stream.count)), m_left(end - begin),
           m_bundle(bundle) {}
 
-    /// Whether next() gives the first hits (a Bundle was given).
-    bool first_hits() const { return m_bundle != nullptr; }
 
     /// The next item's camera ray and its sampler as camera_ray() leaves it. Precondition: an item is left.
     GLINT_HOT_INLINE void next(Ray* ray, PathSampler* sampler) {
@@ -103,7 +101,7 @@ public:
         *sampler = m_sampler[m_pos];
         ++m_pos;
     }
-    /// next(), with the ray's nearest hit in `hit` and whether it has one. Precondition: first_hits().
+    /// next(), with the ray's nearest hit in `hit` and whether it has one. Precondition: a Bundle was given.
     GLINT_HOT_INLINE void next(Ray* ray, PathSampler* sampler, Hit* hit, bool* found) {
         if (m_pos == m_count) refill();
         *ray = m_ray[m_pos];

@@ -409,9 +409,11 @@ Color trace_path_nee_with(const CompiledScene& scene, Intersect&& intersect, Ray
 /// Paths of type Path (BooksPath, NeePath) for the items [begin, end) of `stream`, interleaved_paths of
 /// them at a time, stepped together a segment at a time: each path's numbers are exactly those it would have
 /// alone, while the core overlaps one path's long dependency chains (square roots, divisions, the
-/// traversal's loads) with the other's. out[j - begin] is item j's radiance. (Handing a finished path's
-/// slot to the next item at once, rather than letting the pair's shorter path wait, measured slower on
-/// cover and final.)
+/// traversal's loads) with the other's. out[j - begin] is item j's radiance. With an intersect that has
+/// bundle() and bundle_ready() (KernelIntersect), the camera rays' first hits come from the queue, a
+/// bundle of them at a time, and each path's first segment takes its hit from there. (Handing a finished
+/// path's slot to the next item at once, rather than letting the pair's shorter path wait, measured slower
+/// on cover and final, with bundles and without.)
 template <class Path, class Intersect>
 void trace_stream_of(const CompiledScene& scene, Intersect&& intersect, const SampleStream& stream, int64_t begin, int64_t end,
                      int max_depth, PathStats* stats, Color* out) {
@@ -421,11 +423,11 @@ void trace_stream_of(const CompiledScene& scene, Intersect&& intersect, const Sa
     TextureResources resources = scene.texture_resources();
     // With an intersect that traces bundles, the camera rays' first hits come from one bundle query per
     // simd_width of them (a pixel's samples, mostly), and each path starts at its second segment.
-    using Queue = std::conditional_t<requires { intersect.bundle(nullptr, 0, nullptr); }, std::remove_cvref_t<Intersect>, void>;
-    const Queue* bundle = nullptr;
-    if constexpr (!std::is_void_v<Queue>)
+    using Bundle = std::conditional_t<requires { intersect.bundle(nullptr, 0, nullptr); }, std::remove_cvref_t<Intersect>, void>;
+    const Bundle* bundle = nullptr;
+    if constexpr (!std::is_void_v<Bundle>)
         if (max_depth > 0 && intersect.bundle_ready()) bundle = &intersect;
-    CameraRayQueue<Queue> camera(stream, begin, end, bundle);
+    CameraRayQueue<Bundle> camera(stream, begin, end, bundle);
     // The camera rays of the next group are taken before the current group is traced, so that their
     // copies overlap its first segments.
     PathSampler next_sampler[N];
