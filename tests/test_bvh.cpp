@@ -639,7 +639,7 @@ TEST(RayPairs, EachFindsWhatItFindsAloneBitForBit) {
 namespace {
 
 /// intersect_bundle_kernel<K> on `c` against intersect_kernel<K> for each lane's ray alone, over `count`
-/// bundles of 1 to simd_width rays: most from origins within `lens` of a point, aimed within `jitter` of one
+/// bundles of 1 to bundle_width rays: most from origins within `lens` of a point, aimed within `jitter` of one
 /// direction towards `target` (± `target_size`), as a pixel's camera rays are; every fifth bundle of rays
 /// in random directions. The same hit bit for bit. Returns how many lanes hit, and in `coherent` how many
 /// bundles agree in every direction sign (those the bundle traversal takes).
@@ -650,8 +650,8 @@ int check_bundles(const CompiledScene& c, uint64_t seed, int count, Vec3 eye, fl
     int hits = 0;
     *coherent = 0;
     for (int i = 0; i < count; ++i) {
-        const int n = 1 + i % simd_width;
-        Ray r[simd_width];
+        const int n = 1 + i % bundle_width;
+        Ray r[bundle_width];
         Vec3 aim = normalize(target + target_size * random_vec(rng, -1, 1) - eye);
         for (int k = 0; k < n; ++k) {
             r[k].origin = eye + lens * random_vec(rng, -1, 1);
@@ -666,7 +666,7 @@ int check_bundles(const CompiledScene& c, uint64_t seed, int count, Vec3 eye, fl
                 same_signs = same_signs && r[k].direction[axis] != 0.0f &&
                              std::signbit(r[k].direction[axis]) == std::signbit(r[0].direction[axis]);
         *coherent += same_signs;
-        Hit bundle[simd_width];
+        Hit bundle[bundle_width];
         const int found = c.intersect_bundle_kernel<K>(r, n, bundle);
         EXPECT_EQ(found >> n, 0) << "bundle " << i << ": a lane past the count";
         for (int k = 0; k < n; ++k) {

@@ -83,7 +83,7 @@ GLINT_HOT_INLINE void generate_rays_wide(const Camera& cam, WideF fx, WideF fy, 
 
 /// Hands out the camera rays and samplers of a stream's items [begin, end) in order, each exactly what
 /// PathSampler(stream.sampler, stream.seed, pixel, sample) and camera_ray() give; with the independent
-/// sampler it makes them simd_width at a time. Given a `Bundle` (an intersect with bundle(rays, count,
+/// sampler it makes them simd_width at a time, bundle_width between refills. Given a `Bundle` (an intersect with bundle(rays, count,
 /// hits), as KernelIntersect's), it also finds each group's first hits in one bundle query: consecutive
 /// items are mostly one pixel's samples, whose rays go nearly the same way.
 template <class Bundle = void>
@@ -113,24 +113,28 @@ public:
 
 private:
     void refill() {
-        make_rays();
+        m_pos = 0;
+        m_count = 0;
+        do m_count += make_rays(m_count);
+        while (m_count < bundle_width && m_left > 0);
         if constexpr (!std::is_void_v<Bundle>)
             if (m_bundle) m_found = m_bundle->bundle(m_ray, m_count, m_hit);
     }
-    void make_rays() {
+    /// The next min(simd_width, items left) rays and samplers, from m_ray[offset] and m_sampler[offset] on.
+    int make_rays(int offset) {
         const int count = static_cast<int>(std::min<int64_t>(simd_width, m_left));
         m_left -= count;
-        m_pos = 0;
-        m_count = count;
+        Ray* ray = m_ray + offset;
+        PathSampler* sampler = m_sampler + offset;
         const SampleStream& s = m_stream;
         if (s.sampler != SamplerKind::random) {
             for (int i = 0; i < count; ++i) {
                 const SampleStream::Pixel& pixel = s.pixels[m_pixel];
-                m_sampler[i] = PathSampler(s.sampler, s.seed, pixel.index, s.first + static_cast<uint64_t>(m_sample));
-                m_ray[i] = camera_ray(*s.camera, pixel.x, pixel.y, m_sampler[i]);
+                sampler[i] = PathSampler(s.sampler, s.seed, pixel.index, s.first + static_cast<uint64_t>(m_sample));
+                ray[i] = camera_ray(*s.camera, pixel.x, pixel.y, sampler[i]);
                 step();
             }
-            return;
+            return count;
         }
         alignas(32) float x[simd_width], y[simd_width];
         U64Lanes pixel_index, sample_index;
@@ -157,8 +161,9 @@ private:
             draw[k] = pcg_unit_float_lanes(state);
             state = state * Rng::multiplier + inc;
         }
-        generate_rays_wide(*s.camera, WideF::load(x) + draw[1], WideF::load(y) + draw[0], draw[3], draw[2], draw[4], count, m_ray);
-        for (int i = 0; i < count; ++i) m_sampler[i] = PathSampler::independent(Rng::from_state(state[i], inc[i]));
+        generate_rays_wide(*s.camera, WideF::load(x) + draw[1], WideF::load(y) + draw[0], draw[3], draw[2], draw[4], count, ray);
+        for (int i = 0; i < count; ++i) sampler[i] = PathSampler::independent(Rng::from_state(state[i], inc[i]));
+        return count;
     }
 
     void step() {
@@ -172,9 +177,10 @@ private:
     int m_pos = 0, m_count = 0;
     const Bundle* m_bundle;
     int m_found = 0;
-    Ray m_ray[simd_width];
-    PathSampler m_sampler[simd_width];
-    Hit m_hit[simd_width];
+    // bundle_width items at a time (a multiple of simd_width), made simd_width at a time.
+    Ray m_ray[bundle_width];
+    PathSampler m_sampler[bundle_width];
+    Hit m_hit[bundle_width];
 };
 
 }  // namespace glint

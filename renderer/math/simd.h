@@ -186,6 +186,62 @@ inline F8 lookup(F8 table, F8 index) { return _mm256_permutevar8x32_ps(table.v, 
 inline F8 gather(const float* base, F8 index) { return _mm256_i32gather_ps(base, _mm256_castps_si256(index.v), 4); }
 #endif
 
+#ifdef __AVX512F__
+/// Sixteen lanes' flags in one AVX-512 mask register.
+struct Mask16 {
+    __mmask16 k;
+    Mask16() = default;
+    Mask16(__mmask16 x) : k(x) {}
+    friend Mask16 operator&(Mask16 a, Mask16 b) { return static_cast<__mmask16>(a.k & b.k); }
+    friend Mask16 operator|(Mask16 a, Mask16 b) { return static_cast<__mmask16>(a.k | b.k); }
+    friend Mask16 operator~(Mask16 a) { return static_cast<__mmask16>(~a.k); }
+    int bits() const { return k; }
+    bool any() const { return k != 0; }
+};
+
+/// Sixteen floats in one AVX-512 register: the arithmetic of F8 that a bundle of rays uses
+/// (CompiledScene::intersect_bundle_kernel), sixteen lanes at a time.
+struct F16 {
+    static constexpr int width = 16;
+    using Mask = Mask16;
+    __m512 v;
+
+    F16() = default;
+    F16(__m512 x) : v(x) {}
+    explicit F16(float x) : v(_mm512_set1_ps(x)) {}
+    static F16 load(const float* p) { return _mm512_load_ps(p); }  ///< p 64-byte aligned
+    void store(float* p) const { _mm512_store_ps(p, v); }  ///< p 64-byte aligned
+
+    friend F16 operator+(F16 a, F16 b) { return _mm512_add_ps(a.v, b.v); }
+    friend F16 operator-(F16 a, F16 b) { return _mm512_sub_ps(a.v, b.v); }
+    friend F16 operator*(F16 a, F16 b) { return _mm512_mul_ps(a.v, b.v); }
+    friend F16 operator/(F16 a, F16 b) { return _mm512_div_ps(a.v, b.v); }
+    friend F16 operator-(F16 a) {
+        return _mm512_castsi512_ps(_mm512_xor_si512(_mm512_castps_si512(a.v), _mm512_set1_epi32(static_cast<int32_t>(0x80000000u))));
+    }
+    friend Mask16 operator<(F16 a, F16 b) { return _mm512_cmp_ps_mask(a.v, b.v, _CMP_LT_OQ); }
+    friend Mask16 operator<=(F16 a, F16 b) { return _mm512_cmp_ps_mask(a.v, b.v, _CMP_LE_OQ); }
+    friend Mask16 operator>(F16 a, F16 b) { return _mm512_cmp_ps_mask(a.v, b.v, _CMP_GT_OQ); }
+    friend Mask16 operator>=(F16 a, F16 b) { return _mm512_cmp_ps_mask(a.v, b.v, _CMP_GE_OQ); }
+    friend Mask16 operator==(F16 a, F16 b) { return _mm512_cmp_ps_mask(a.v, b.v, _CMP_EQ_OQ); }
+};
+
+inline F16 select(Mask16 m, F16 a, F16 b) { return _mm512_mask_blend_ps(m.k, b.v, a.v); }
+// The masked forms with every lane set: GCC 12 warns of the plain ones' undefined pass-through operand
+// (-Wmaybe-uninitialized), and compiles these to the same unmasked instruction.
+inline F16 sqrt(F16 a) { return _mm512_mask_sqrt_ps(a.v, 0xFFFF, a.v); }
+inline F16 abs(F16 a) {
+    return _mm512_castsi512_ps(_mm512_and_si512(_mm512_castps_si512(a.v), _mm512_set1_epi32(0x7fffffff)));
+}
+/// |magnitude| with the sign of `sign`: a bit select by the sign bit, one vpternlogd.
+inline F16 copysign(F16 magnitude, F16 sign) {
+    const __m512i s = _mm512_set1_epi32(static_cast<int32_t>(0x80000000u));
+    return _mm512_castsi512_ps(_mm512_ternarylogic_epi32(s, _mm512_castps_si512(sign.v), _mm512_castps_si512(magnitude.v), 0xCA));
+}
+/// The lanes whose sign bit is set.
+inline Mask16 sign_mask(F16 a) { return _mm512_cmplt_epi32_mask(_mm512_castps_si512(a.v), _mm512_setzero_si512()); }
+#endif
+
 /// The widest register this build has: F8 with AVX2, else F4 (GLINT_FORCE_BVH4 keeps F4 on AVX2, to measure
 /// the two). The wide BVH's nodes have this many children and its leaf blocks this many items.
 #if defined(__AVX2__) && !defined(GLINT_FORCE_BVH4)
@@ -194,6 +250,15 @@ using WideF = F8;
 using WideF = F4;
 #endif
 inline constexpr int simd_width = WideF::width;
+
+/// The register a bundle of rays is traced in (CompiledScene::intersect_bundle_kernel), a ray a lane: F16
+/// where the build may use AVX-512 (a pixel's sixteen samples for about the cost of eight), else WideF.
+#if defined(__AVX512F__) && defined(__AVX2__) && !defined(GLINT_FORCE_BVH4)
+using BundleF = F16;
+#else
+using BundleF = WideF;
+#endif
+inline constexpr int bundle_width = BundleF::width;
 
 /// The lane with the smallest distance among the `hits` bits (all below `t_max`), the lowest lane on a tie,
 /// as a scalar loop over the lanes in order would choose; its distance in `t`. Precondition: hits != 0.

@@ -359,7 +359,7 @@ bool bundle_ready(const CompiledScene& scene) {
     return scene.instances.size() == 1 && scene.blases[scene.instances[0].blas].bvh.root.kind == wide_node;
 }
 
-/// intersect_scene<false, K> over (0, infinity) for simd_width rays at once that go nearly the same way (a
+/// intersect_scene<false, K> over (0, infinity) for bundle_width rays at once that go nearly the same way (a
 /// pixel's camera rays): one traversal of the BLAS for all of them, its nodes tested with the bundle's
 /// interval (Boulos et al. 2006) rather than ray by ray, and its sphere leaves a sphere at a time against
 /// every lane. Lanes from `count` on repeat ray 0; only hits[0, count) are written. Returns the lanes with
@@ -373,9 +373,10 @@ bool bundle_ready(const CompiledScene& scene) {
 /// direction sign, or with a zero direction component, has no such interval: its rays go two at a time.
 template <uint32_t K>
 int intersect_scene_bundle(const CompiledScene& scene, const Ray* rays, int count, Hit* hits) {
-    using F = WideF;
+    using F = BundleF;  // a ray a lane
+    using C = WideF;  // a node's children a lane
     using V = V3<F>;
-    constexpr int W = simd_width;
+    constexpr int W = bundle_width;
     auto two_at_a_time = [&] {
         int found = 0;
         for (int i = 0; i < count; i += 2) {
@@ -387,7 +388,7 @@ int intersect_scene_bundle(const CompiledScene& scene, const Ray* rays, int coun
         return found;
     };
     if (!bundle_ready<K>(scene)) return two_at_a_time();
-    alignas(32) float o[3][W], d[3][W], tmax[W];
+    alignas(64) float o[3][W], d[3][W], tmax[W];
     for (int i = 0; i < W; ++i) {
         const Ray& r = rays[i < count ? i : 0];
         for (int axis = 0; axis < 3; ++axis) o[axis][i] = r.origin[axis], d[axis][i] = r.direction[axis];
@@ -397,14 +398,14 @@ int intersect_scene_bundle(const CompiledScene& scene, const Ray* rays, int coun
     // origins and reciprocals (1 / d, as WideRay takes them).
     const V inv{F(1.0f) / D.x, F(1.0f) / D.y, F(1.0f) / D.z};
     auto least_of = [](F v) {
-        alignas(32) float x[W];
+        alignas(64) float x[W];
         v.store(x);
         float m = x[0];
         for (int i = 1; i < W; ++i) m = std::min(m, x[i]);
         return m;
     };
     auto greatest_of = [](F v) {
-        alignas(32) float x[W];
+        alignas(64) float x[W];
         v.store(x);
         float m = x[0];
         for (int i = 1; i < W; ++i) m = std::max(m, x[i]);
@@ -413,7 +414,7 @@ int intersect_scene_bundle(const CompiledScene& scene, const Ray* rays, int coun
     const F* inv_axis[3] = {&inv.x, &inv.y, &inv.z};
     const F* o_axis[3] = {&O.x, &O.y, &O.z};
     const F* d_axis[3] = {&D.x, &D.y, &D.z};
-    F o_near[3], o_far[3], inv_small[3], inv_large[3];
+    C o_near[3], o_far[3], inv_small[3], inv_large[3];
     int near_row[3], far_row[3];
     for (int axis = 0; axis < 3; ++axis) {
         const F v = *inv_axis[axis];
@@ -428,19 +429,19 @@ int intersect_scene_bundle(const CompiledScene& scene, const Ray* rays, int coun
         const float o_lo = least_of(*o_axis[axis]), o_hi = greatest_of(*o_axis[axis]);
         near_row[axis] = positive ? axis : axis + 3;
         far_row[axis] = positive ? axis + 3 : axis;
-        o_near[axis] = F(positive ? o_hi : o_lo);
-        o_far[axis] = F(positive ? o_lo : o_hi);
-        inv_small[axis] = F(least_of(v));
-        inv_large[axis] = F(greatest_of(v));
+        o_near[axis] = C(positive ? o_hi : o_lo);
+        o_far[axis] = C(positive ? o_lo : o_hi);
+        inv_small[axis] = C(least_of(v));
+        inv_large[axis] = C(greatest_of(v));
     }
     // dist * inv is least at inv_lo when dist >= 0 and at inv_hi when dist < 0 (whatever the sign of inv).
-    auto least = [&](F dist, int axis) { return dist * select(dist >= F(0.0f), inv_small[axis], inv_large[axis]); };
-    auto greatest = [&](F dist, int axis) { return dist * select(dist >= F(0.0f), inv_large[axis], inv_small[axis]); };
+    auto least = [&](C dist, int axis) { return dist * select(dist >= C(0.0f), inv_small[axis], inv_large[axis]); };
+    auto greatest = [&](C dist, int axis) { return dist * select(dist >= C(0.0f), inv_large[axis], inv_small[axis]); };
 
     // What each lane's nearest hit so far is: a plane (plane_index), a sphere (prim), or another primitive
     // whose Hit is written already; the bits are exclusive.
     int plane_best = 0, sphere_best = 0, written_best = 0;
-    alignas(32) uint32_t prim[W], plane_index[W];
+    alignas(64) uint32_t prim[W], plane_index[W];
     F T(infinity);
     // The planes first, as intersect_planes(): an axis-aligned one in lanes, with intersect_axis_plane's
     // arithmetic.
@@ -479,15 +480,15 @@ int intersect_scene_bundle(const CompiledScene& scene, const Ray* rays, int coun
     for (;;) {
         if ((current >> wide_index_bits) == wide_node) {
             const WideNode& node = bvh.nodes[current & (wide_index_limit - 1)];
-            F nx = least(F::load(node.bounds[near_row[0]]) - o_near[0], 0);
-            F ny = least(F::load(node.bounds[near_row[1]]) - o_near[1], 1);
-            F nz = least(F::load(node.bounds[near_row[2]]) - o_near[2], 2);
-            F fx = greatest(F::load(node.bounds[far_row[0]]) - o_far[0], 0);
-            F fy = greatest(F::load(node.bounds[far_row[1]]) - o_far[1], 1);
-            F fz = greatest(F::load(node.bounds[far_row[2]]) - o_far[2], 2);
-            F enter = max_or_second(nx, max_or_second(ny, max_or_second(nz, F(0.0f))));
-            F exit = min_or_second(fx, min_or_second(fy, min_or_second(fz, F(t_hi))));
-            int mask = (enter <= exit * F(1.00000024f)).bits() & node.occupied;
+            C nx = least(C::load(node.bounds[near_row[0]]) - o_near[0], 0);
+            C ny = least(C::load(node.bounds[near_row[1]]) - o_near[1], 1);
+            C nz = least(C::load(node.bounds[near_row[2]]) - o_near[2], 2);
+            C fx = greatest(C::load(node.bounds[far_row[0]]) - o_far[0], 0);
+            C fy = greatest(C::load(node.bounds[far_row[1]]) - o_far[1], 1);
+            C fz = greatest(C::load(node.bounds[far_row[2]]) - o_far[2], 2);
+            C enter = max_or_second(nx, max_or_second(ny, max_or_second(nz, C(0.0f))));
+            C exit = min_or_second(fx, min_or_second(fy, min_or_second(fz, C(t_hi))));
+            int mask = (enter <= exit * C(1.00000024f)).bits() & node.occupied;
             if (mask != 0) {
                 alignas(32) float distance[wide_width];
                 enter.store(distance);
@@ -516,7 +517,7 @@ int intersect_scene_bundle(const CompiledScene& scene, const Ray* rays, int coun
             if (leaf.kind == leaf_spheres) {
                 const SphereBlock& block = blas.sphere_blocks[leaf.index];
                 int updated = 0;
-                for (int j = 0; j < W && block.prim[j] != ~0u; ++j) {
+                for (int j = 0; j < simd_width && block.prim[j] != ~0u; ++j) {
                     // intersect_sphere_block's arithmetic for sphere j, a lane per ray.
                     V f = O - V::broadcast(block.cx[j], block.cy[j], block.cz[j]);
                     float r = block.radius[j];

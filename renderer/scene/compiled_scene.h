@@ -193,10 +193,10 @@ public:
     /// of more than a leaf, and K without motion or media. Else it traces them two at a time.
     template <uint32_t K>
     bool bundle_ready_kernel() const;
-    /// intersect_kernel<K>(r, 0, infinity, &hit) for simd_width rays rays[0, count) that go nearly the same
+    /// intersect_kernel<K>(r, 0, infinity, &hit) for bundle_width rays rays[0, count) that go nearly the same
     /// way (a pixel's camera rays), traversed together as one bundle where bundle_ready_kernel<K>() and
     /// their directions agree in sign: each lane finds the hit it finds alone. Returns the lanes with a hit;
-    /// hits[lane] is written for those (and may be for others). Precondition: 0 < count <= simd_width.
+    /// hits[lane] is written for those (and may be for others). Precondition: 0 < count <= bundle_width.
     template <uint32_t K>
     int intersect_bundle_kernel(const Ray* rays, int count, Hit* hits) const;
     /// For a scene packet_ready(): the closest hits in (0, infinity) of the packet's rays, in hits[lane] for
