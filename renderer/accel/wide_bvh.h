@@ -140,6 +140,52 @@ struct WideTraversal {
     uint32_t current = pack_wide_ref({0, wide_node});
     bool any = false, done = false;
 
+    /// Of the children of `node` a ray enters (`mask`, not empty) at distances `entry`: the nearest becomes
+    /// `current`, to visit next, while the others go onto the stack farthest first, so that the nearest of
+    /// them comes off next. (The bundle query, intersect_scene_bundle, steps its own loop with these too.)
+    GLINT_HOT_INLINE void enter_nearest(const WideNode& node, int mask, WideFloats entry) {
+        int i0 = std::countr_zero(static_cast<unsigned>(mask));
+        mask &= mask - 1;
+        if (mask == 0) {  // one child entered: no order to find
+            current = node.child[i0];
+            return;
+        }
+        alignas(32) float distance[wide_width];
+        entry.store(distance);
+        int i1 = std::countr_zero(static_cast<unsigned>(mask));
+        mask &= mask - 1;
+        if (mask == 0) {  // two: the nearer next, the other on the stack
+            if (distance[i1] < distance[i0]) std::swap(i0, i1);
+            stack[top++] = {distance[i1], node.child[i1]};
+            current = node.child[i0];
+            return;
+        }
+        // Three or more: sorted onto the stack farthest first.
+        Entry found[wide_width] = {{distance[i0], node.child[i0]}, {distance[i1], node.child[i1]}};
+        int n = 2;
+        for (; mask; mask &= mask - 1) {
+            int i = std::countr_zero(static_cast<unsigned>(mask));
+            found[n++] = {distance[i], node.child[i]};
+        }
+        for (int a = 1; a < n; ++a)
+            for (int b = a; b > 0 && found[b - 1].distance < found[b].distance; --b) std::swap(found[b - 1], found[b]);
+        for (int i = 0; i < n - 1; ++i) stack[top++] = found[i];
+        current = found[n - 1].child;
+    }
+
+    /// Pops the next entry that starts before `t_max` (the closest hit so far, widened as the node test's
+    /// exit) into `current`; false once there is none.
+    GLINT_HOT_INLINE bool pop_before(float t_max) {
+        for (;;) {
+            if (top == 0) return false;
+            const Entry& e = stack[--top];
+            if (e.distance <= t_max * 1.00000024f) {
+                current = e.child;
+                return true;
+            }
+        }
+    }
+
     /// The loop body of traverse_wide_bvh: one node or leaf, then (when the node entered no child, or
     /// after a leaf) the next entry from the stack; `done` once there is none.
     template <bool any_hit, class Leaf>
@@ -149,33 +195,7 @@ struct WideTraversal {
             WideFloats entry;
             int mask = intersect_wide_node(node, r, t_min, t_max, &entry);
             if (mask != 0) {
-                int i0 = std::countr_zero(static_cast<unsigned>(mask));
-                mask &= mask - 1;
-                if (mask == 0) {  // one child entered: no order to find
-                    current = node.child[i0];
-                    return;
-                }
-                alignas(32) float distance[wide_width];
-                entry.store(distance);
-                int i1 = std::countr_zero(static_cast<unsigned>(mask));
-                mask &= mask - 1;
-                if (mask == 0) {  // two: the nearer next, the other on the stack
-                    if (distance[i1] < distance[i0]) std::swap(i0, i1);
-                    stack[top++] = {distance[i1], node.child[i1]};
-                    current = node.child[i0];
-                    return;
-                }
-                // Three or more: sorted onto the stack farthest first, so the nearest comes off next.
-                Entry found[wide_width] = {{distance[i0], node.child[i0]}, {distance[i1], node.child[i1]}};
-                int n = 2;
-                for (; mask; mask &= mask - 1) {
-                    int i = std::countr_zero(static_cast<unsigned>(mask));
-                    found[n++] = {distance[i], node.child[i]};
-                }
-                for (int a = 1; a < n; ++a)
-                    for (int b = a; b > 0 && found[b - 1].distance < found[b].distance; --b) std::swap(found[b - 1], found[b]);
-                for (int i = 0; i < n - 1; ++i) stack[top++] = found[i];
-                current = found[n - 1].child;
+                enter_nearest(node, mask, entry);
                 return;
             }
         } else if (leaf(unpack_wide_ref(current), t_max)) {
@@ -185,18 +205,7 @@ struct WideTraversal {
                 return;
             }
         }
-        // Pop the next entry that starts before the closest hit so far.
-        for (;;) {
-            if (top == 0) {
-                done = true;
-                return;
-            }
-            const Entry& e = stack[--top];
-            if (e.distance <= t_max * 1.00000024f) {
-                current = e.child;
-                return;
-            }
-        }
+        if (!pop_before(t_max)) done = true;
     }
 };
 

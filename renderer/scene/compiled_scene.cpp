@@ -397,20 +397,16 @@ int intersect_scene_bundle(const CompiledScene& scene, const Ray* rays, int coun
     // Per axis: the direction's sign (the same in every lane, else no interval) and the bounds of the lanes'
     // origins and reciprocals (1 / d, as WideRay takes them).
     const V inv{F(1.0f) / D.x, F(1.0f) / D.y, F(1.0f) / D.z};
-    auto least_of = [](F v) {
+    // The least or greatest of the lanes.
+    auto fold = [](F v, auto pick) {
         alignas(64) float x[W];
         v.store(x);
         float m = x[0];
-        for (int i = 1; i < W; ++i) m = std::min(m, x[i]);
+        for (int i = 1; i < W; ++i) m = pick(m, x[i]);
         return m;
     };
-    auto greatest_of = [](F v) {
-        alignas(64) float x[W];
-        v.store(x);
-        float m = x[0];
-        for (int i = 1; i < W; ++i) m = std::max(m, x[i]);
-        return m;
-    };
+    auto least_of = [&](F v) { return fold(v, [](float a, float b) { return std::min(a, b); }); };
+    auto greatest_of = [&](F v) { return fold(v, [](float a, float b) { return std::max(a, b); }); };
     const F* inv_axis[3] = {&inv.x, &inv.y, &inv.z};
     const F* o_axis[3] = {&O.x, &O.y, &O.z};
     const F* d_axis[3] = {&D.x, &D.y, &D.z};
@@ -474,10 +470,10 @@ int intersect_scene_bundle(const CompiledScene& scene, const Ray* rays, int coun
 
     const Blas& blas = scene.blases[scene.instances[0].blas];
     const WideBvh& bvh = blas.bvh;
-    WideTraversal::Entry stack[(wide_width - 1) * 80];
-    int top = 0;
-    uint32_t current = pack_wide_ref(bvh.root);
+    WideTraversal walk;  // its stack and current entry; the loop below is the bundle's own
+    walk.current = pack_wide_ref(bvh.root);
     for (;;) {
+        const uint32_t current = walk.current;
         if ((current >> wide_index_bits) == wide_node) {
             const WideNode& node = bvh.nodes[current & (wide_index_limit - 1)];
             C nx = least(C::load(node.bounds[near_row[0]]) - o_near[0], 0);
@@ -490,26 +486,7 @@ int intersect_scene_bundle(const CompiledScene& scene, const Ray* rays, int coun
             C exit = min_or_second(fx, min_or_second(fy, min_or_second(fz, C(t_hi))));
             int mask = (enter <= exit * C(1.00000024f)).bits() & node.occupied;
             if (mask != 0) {
-                alignas(32) float distance[wide_width];
-                enter.store(distance);
-                int i0 = std::countr_zero(static_cast<unsigned>(mask));
-                mask &= mask - 1;
-                if (mask == 0) {
-                    current = node.child[i0];
-                    continue;
-                }
-                WideTraversal::Entry entered[wide_width];
-                int n = 0;
-                entered[n++] = {distance[i0], node.child[i0]};
-                for (; mask; mask &= mask - 1) {
-                    int i = std::countr_zero(static_cast<unsigned>(mask));
-                    entered[n++] = {distance[i], node.child[i]};
-                }
-                // Farthest first onto the stack; the nearest is visited next.
-                for (int x = 1; x < n; ++x)
-                    for (int y = x; y > 0 && entered[y - 1].distance < entered[y].distance; --y) std::swap(entered[y - 1], entered[y]);
-                for (int x = 0; x < n - 1; ++x) stack[top++] = entered[x];
-                current = entered[n - 1].child;
+                walk.enter_nearest(node, mask, enter);
                 continue;
             }
         } else {
@@ -565,16 +542,8 @@ int intersect_scene_bundle(const CompiledScene& scene, const Ray* rays, int coun
             }
         }
         // The next entry that starts before some lane's nearest hit so far.
-        for (;;) {
-            if (top == 0) goto done;
-            const WideTraversal::Entry& e = stack[--top];
-            if (e.distance <= t_hi * 1.00000024f) {
-                current = e.child;
-                break;
-            }
-        }
+        if (!walk.pop_before(t_hi)) break;
     }
-done:
     const int lanes_in = (1 << count) - 1;
     T.store(tmax);
     for (int lanes = sphere_best & lanes_in; lanes; lanes &= lanes - 1) {
