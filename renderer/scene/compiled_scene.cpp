@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <functional>
 #include <map>
+#include <new>
+#include <type_traits>
 
 namespace glint {
 namespace {
@@ -64,6 +66,24 @@ SurfaceKind kind_of(PrimType type) {
     return SurfaceKind::closed;
 }
 
+/// intersect_prim() for a medium, `prim` being prims[prim_index] of `blas`.
+GLINT_HOT_INLINE bool intersect_medium_prim(const Blas& blas, const Primitive& prim, uint32_t prim_index, uint32_t instance,
+                                            const Ray& ray, float world_length, float t_min, float t_max, float* t) {
+    // The part of the ray inside the medium is at most (t_max - t_min) long (both rounded monotonically),
+    // so a flight surely beyond that needs no boundary test at all: once the surfaces have shortened t_max
+    // (media are tested last), that is most rays through thin fog.
+    float u = medium_u(ray, instance * 0x9e3779b9u + prim_index);
+    if (flight_surely_beyond(u, (t_max - t_min) * world_length, prim.density)) return false;
+    float t0, t1;
+    if (prim.type == PrimType::medium_sphere) {
+        if (!sphere_line_interval(blas.spheres[prim.index], ray, &t0, &t1)) return false;
+    } else {
+        int f0, f1;
+        if (!box_line_interval(blas.boxes[prim.index], ray, &t0, &t1, &f0, &f1)) return false;
+    }
+    return intersect_medium(t0, t1, prim.density, u, world_length, t_min, t_max, t);
+}
+
 bool intersect_prim(const Blas& blas, uint32_t prim_index, uint32_t instance, const Ray& ray, float world_length,
                     float t_min, float t_max, float* t, Vec2* uv, uint8_t* face) {
     const Primitive& prim = blas.prims[prim_index];
@@ -77,21 +97,7 @@ bool intersect_prim(const Blas& blas, uint32_t prim_index, uint32_t instance, co
             return true;
         }
         case PrimType::medium_sphere:
-        case PrimType::medium_box: {
-            // The part of the ray inside the medium is at most (t_max - t_min) long (both rounded
-            // monotonically), so a flight surely beyond that needs no boundary test at all: once the
-            // surfaces have shortened t_max (media are tested last), that is most rays through thin fog.
-            float u = medium_u(ray, instance * 0x9e3779b9u + prim_index);
-            if (flight_surely_beyond(u, (t_max - t_min) * world_length, prim.density)) return false;
-            float t0, t1;
-            if (prim.type == PrimType::medium_sphere) {
-                if (!sphere_line_interval(blas.spheres[prim.index], ray, &t0, &t1)) return false;
-            } else {
-                int f0, f1;
-                if (!box_line_interval(blas.boxes[prim.index], ray, &t0, &t1, &f0, &f1)) return false;
-            }
-            return intersect_medium(t0, t1, prim.density, u, world_length, t_min, t_max, t);
-        }
+        case PrimType::medium_box: return intersect_medium_prim(blas, prim, prim_index, instance, ray, world_length, t_min, t_max, t);
     }
     return false;
 }
@@ -129,22 +135,28 @@ namespace {
 /// the order. Leaves beyond its capacity are tested at once.
 struct DeferredMedia {
     static constexpr int capacity = 8;
-    // No member initialisers (Ray has them): the buffer must not be filled on every query.
+    /// `query_ray`: the query's ray, which outlives the traversal, so that an entry of a BLAS it goes through
+    /// unchanged (a scene of one group, an identity instance) points to it rather than copying it.
+    explicit DeferredMedia(const Ray* query_ray = nullptr) : world(query_ray) {}
+    // No member initialisers in the buffers: they must not be filled on every query.
     struct Entry {
         const Blas* blas;
         uint32_t instance, block;
-        Vec3 origin, direction;  ///< the ray in the BLAS's space
-        float time;
-        uint32_t key;
-        Ray ray() const {
-            Ray r;
-            r.origin = origin, r.direction = direction, r.time = time, r.key = key;
-            return r;
-        }
+        const Ray* ray;  ///< in the BLAS's space: the query's ray, or a copy in `copies`
     };
+    /// Adds the media leaf `block` of `blas` (instance `instance`) met by `r`, the ray in the BLAS's space.
+    /// Precondition: count < capacity.
+    GLINT_HOT_INLINE void add(const Blas& blas, uint32_t instance, uint32_t block, const Ray& r) {
+        const Ray* kept = &r;
+        if (kept != world) kept = new (copies[count]) Ray(r);  // carried into an instance's space: gone after its walk
+        entries[count++] = {&blas, instance, block, kept};
+    }
     Entry entries[capacity];
+    alignas(Ray) unsigned char copies[capacity][sizeof(Ray)];
     int count = 0;
+    const Ray* world;
 };
+static_assert(std::is_trivially_copyable_v<Ray> && std::is_trivially_destructible_v<Ray>);
 
 /// Tests the media leaf `block` of `blas`, shortening t_max on a hit.
 template <bool any_hit>
@@ -152,14 +164,13 @@ bool intersect_media_leaf(const Blas& blas, uint32_t inst_index, uint32_t block_
                           float t_min, float& t_max, Hit* hit) {
     const ItemBlock& block = blas.item_blocks[block_index];
     bool found = false;
-    for (uint32_t prim_index : block.item) {
+    for (uint32_t prim_index : block.item) {  // media only: the BLAS's leaves of items are its media
         if (prim_index == ~0u) break;
         float t;
-        Vec2 uv(0.0f);
-        uint8_t face = 0;
-        if (!intersect_prim(blas, prim_index, inst_index, r, world_length, t_min, t_max, &t, &uv, &face)) continue;
+        if (!intersect_medium_prim(blas, blas.prims[prim_index], prim_index, inst_index, r, world_length, t_min, t_max, &t))
+            continue;
         t_max = t;
-        *hit = {t, inst_index, prim_index, uv, face, kind_of(blas.prims[prim_index].type)};
+        *hit = {t, inst_index, prim_index, Vec2(0.0f), 0, SurfaceKind::medium};
         found = true;
         if constexpr (any_hit) break;
     }
@@ -174,7 +185,7 @@ bool intersect_deferred_media(const DeferredMedia& deferred, float world_length,
                               bool found) {
     for (int i = 0; i < deferred.count && !(any_hit && found); ++i) {
         const DeferredMedia::Entry& e = deferred.entries[i];
-        found |= intersect_media_leaf<any_hit>(*e.blas, e.instance, e.block, e.ray(), world_length, t_min, t_max, hit);
+        found |= intersect_media_leaf<any_hit>(*e.blas, e.instance, e.block, *e.ray, world_length, t_min, t_max, hit);
     }
     return found;
 }
@@ -218,7 +229,7 @@ struct BlasLeafTest {
             default: {  // media: only scenes with them have such leaves
                 if constexpr ((K & kernel_feature::media) == 0) return false;
                 if (deferred.count < DeferredMedia::capacity) {
-                    deferred.entries[deferred.count++] = {&blas, inst_index, leaf.index, r.origin, r.direction, r.time, r.key};
+                    deferred.add(blas, inst_index, leaf.index, r);
                     return false;
                 }
                 return intersect_media_leaf<any_hit>(blas, inst_index, leaf.index, r, world_length, t_min, tmax, hit);
@@ -269,7 +280,7 @@ bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, fl
     if (any_hit && any) return true;
     // Only media read the ray's length in world units (their density is per world unit).
     float world_length = (K & kernel_feature::media) ? length(ray.direction) : 1.0f;
-    DeferredMedia deferred;
+    DeferredMedia deferred(&ray);
     // Media met on the way, tested once the surfaces have shortened t_max.
     auto finish = [&](bool found) {
         if constexpr ((K & kernel_feature::media) != 0)
@@ -333,7 +344,7 @@ int intersect_scene_pair(const CompiledScene& scene, const Ray& ra, Hit* ha, con
             const bool planes_a = intersect_planes(scene.planes, ra, 0.0f, t_max_a, ha);
             const bool planes_b = intersect_planes(scene.planes, rb, 0.0f, t_max_b, hb);
             const float length_a = media ? length(ra.direction) : 1.0f, length_b = media ? length(rb.direction) : 1.0f;
-            DeferredMedia deferred_a, deferred_b;
+            DeferredMedia deferred_a(&ra), deferred_b(&rb);
             const Blas& blas = scene.blases[scene.instances[0].blas];
             const BlasLeafTest<false, K> leaf_a{blas, 0, ra, length_a, 0.0f, ha, deferred_a};
             const BlasLeafTest<false, K> leaf_b{blas, 0, rb, length_b, 0.0f, hb, deferred_b};
