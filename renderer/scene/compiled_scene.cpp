@@ -138,6 +138,9 @@ struct DeferredMedia {
     /// `query_ray`: the query's ray, which outlives the traversal, so that an entry of a BLAS it goes through
     /// unchanged (a scene of one group, an identity instance) points to it rather than copying it.
     explicit DeferredMedia(const Ray* query_ray = nullptr) : world(query_ray) {}
+    // A copy's entries would point into the original's `copies`.
+    DeferredMedia(const DeferredMedia&) = delete;
+    DeferredMedia& operator=(const DeferredMedia&) = delete;
     // No member initialisers in the buffers: they must not be filled on every query.
     struct Entry {
         const Blas* blas;
