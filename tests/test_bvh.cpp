@@ -725,3 +725,68 @@ TEST(RayBundles, EachLaneFindsWhatItFindsAloneBitForBit) {
     EXPECT_GT(check_bundles<kernel_feature::transforms>(room, 5, 1000, Vec3(0, 0, 30), 0.2f, Vec3(0), 10.0f, 0.01f, &coherent),
               2000);
 }
+
+// A medium whose bounds hold the rest of its group (final's fog) stays out of the group's BVH and is tested
+// by every query after it (CompiledScene::filling_media): the group's box shrinks to its surfaces, and the
+// nearest hit, any-hit and transmittance queries give what they give with the fog inside the BVH. The fog
+// is a sphere or a box, around one group alone or beside transformed instances; the pair query too.
+TEST(FillingMedia, SameHitsAsWithTheMediumInsideTheBvh) {
+    int fog_hits = 0, pairs = 0, shadowed = 0;
+    for (uint64_t seed = 1; seed <= 4; ++seed) {
+        const int groups = seed % 2 == 0 ? 0 : 2;
+        Scene s = random_scene(seed, groups, seed == 2);
+        uint32_t fog = add_isotropic(s, Color(0.9f));
+        if (seed <= 2)
+            s.groups[0].objects.push_back({SphereShape{DVec3(1, 2, 3), 60.0, std::nullopt}, fog, 0.02f});
+        else
+            s.groups[0].objects.push_back({BoxShape{DVec3(-40), DVec3(45)}, fog, 0.02f});
+        const uint32_t fog_prim = static_cast<uint32_t>(s.groups[0].objects.size() - 1 - (seed == 2));  // planes hold no prim
+        CompileOptions inside;
+        inside.filling_media = false;
+        CompiledScene fast = compile_ok(s);
+        Result<CompiledScene> slow_or = compile_scene(s, inside);
+        ASSERT_TRUE(slow_or.ok());
+        const CompiledScene& slow = slow_or.value();
+        ASSERT_EQ(fast.filling_media.size(), 1u) << "seed " << seed;
+        ASSERT_EQ(fast.filling_media[0].prim, fog_prim);
+        EXPECT_TRUE(slow.filling_media.empty());
+        const Aabb& small = fast.blases[0].bvh.bounds;
+        const Aabb& big = slow.blases[0].bvh.bounds;
+        EXPECT_LT(small.area(), 0.5f * big.area()) << "the group's box should be its surfaces'";
+        Rng rng(seed, 23);
+        for (int i = 0; i < 3000; ++i) {
+            Ray r;
+            r.origin = random_vec(rng, -30, 30);
+            r.direction = (0.5f + rng.next_float()) * sample_uniform_sphere(Vec2(rng.next_float(), rng.next_float()));
+            r.time = rng.next_float();
+            r.key = rng.next_u32();
+            Hit a, b, brute;
+            const bool ha = fast.intersect(r, 0.0f, infinity, &a), hb = slow.intersect(r, 0.0f, infinity, &b);
+            ASSERT_EQ(ha, hb) << "seed " << seed << " ray " << i;
+            ASSERT_EQ(ha, fast.intersect_brute_force(r, 0.0f, infinity, &brute));
+            if (ha) {
+                ASSERT_EQ(std::memcmp(&a.t, &b.t, sizeof(float)), 0) << "seed " << seed << " ray " << i;
+                ASSERT_EQ(a.instance, b.instance);
+                ASSERT_EQ(a.prim, b.prim);
+                ASSERT_EQ(a.kind, b.kind);
+                ASSERT_EQ(a.prim, brute.prim);
+                fog_hits += a.instance == 0 && a.prim == fog_prim;
+            }
+            for (float t_max : {ha ? a.t : 10.0f, ha ? a.t * 1.001f : infinity, 80.0f * rng.next_float()}) {
+                ASSERT_EQ(fast.occluded(r, t_max), slow.occluded(r, t_max)) << "seed " << seed << " ray " << i;
+                // The fog's optical depth is summed last rather than where the traversal met it: the same
+                // bits but where a third medium's order changes the rounding.
+                const float ft = fast.transmittance(r, t_max), st = slow.transmittance(r, t_max);
+                ASSERT_NEAR(ft, st, 1e-6f * st) << "seed " << seed << " ray " << i << " t_max " << t_max;
+                shadowed += ft < 0.999f && ft > 0.0f;
+            }
+        }
+        if (groups == 0) pairs += check_pairs<kernel_feature::motion | kernel_feature::media>(fast, seed, 1000);
+    }
+    EXPECT_GT(fog_hits, 1000);  // the fog is hit often: the comparison is not vacuous
+    EXPECT_GT(shadowed, 3000);
+    EXPECT_GT(pairs, 1000);
+    // Final's fog is one; a group placed by a transform keeps its media in its BVH (cornell-smoke's).
+    EXPECT_EQ(compile_ok(*make_builtin_scene("final")).filling_media.size(), 1u);
+    EXPECT_TRUE(compile_ok(*make_builtin_scene("cornell-smoke")).filling_media.empty());
+}

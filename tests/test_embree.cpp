@@ -59,7 +59,11 @@ TEST(Embree, FindsTheSameNearestHitsAsTheBuiltInBvh) {
                 continue;
             }
             hits += ha;
-            if (ha && he && a.instance == e.instance && a.prim == e.prim && std::fabs(a.t - e.t) <= 1e-3f * a.t) ++same;
+            const bool close = ha && he && std::fabs(a.t - e.t) <= 1e-3f * a.t;
+            if (close && a.instance == e.instance && a.prim == e.prim) ++same;
+            // Final's ground boxes share faces: where a ray meets two at one distance, either is right (to rounding).
+            else if (close && a.kind == SurfaceKind::closed && e.kind == SurfaceKind::closed && std::fabs(a.t - e.t) <= 1e-5f * a.t)
+                ++same;
         }
         EXPECT_GT(hits, total / 4) << name;
         // Embree's tests round differently: a ray grazing an edge may go either way, nothing more.

@@ -193,6 +193,23 @@ bool intersect_deferred_media(const DeferredMedia& deferred, float world_length,
     return found;
 }
 
+/// The scene's filling media (CompiledScene::filling_media), tested as intersect_deferred_media tests the
+/// deferred ones: after every surface, the ray being in render space, which is their identity instances'.
+template <bool any_hit>
+GLINT_HOT_INLINE bool intersect_filling_media(const CompiledScene& scene, const Ray& ray, float world_length, float t_min,
+                                              float& t_max, Hit* hit, bool found) {
+    for (const FillingMedium& m : scene.filling_media) {
+        if (any_hit && found) break;
+        const Blas& blas = scene.blases[scene.instances[m.instance].blas];
+        float t;
+        if (!intersect_medium_prim(blas, blas.prims[m.prim], m.prim, m.instance, ray, world_length, t_min, t_max, &t)) continue;
+        t_max = t;
+        *hit = {t, m.instance, m.prim, Vec2(0.0f), 0, SurfaceKind::medium};
+        found = true;
+    }
+    return found;
+}
+
 /// The leaf test of one BLAS's traversal (intersect_blas_inline): the nearest hit in a leaf block of the ray
 /// `r` (in the BLAS's space), shortening `tmax` to it; media leaves go to `deferred` while it has room.
 template <bool any_hit, uint32_t K>
@@ -286,8 +303,10 @@ bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, fl
     DeferredMedia deferred(&ray);
     // Media met on the way, tested once the surfaces have shortened t_max.
     auto finish = [&](bool found) {
-        if constexpr ((K & kernel_feature::media) != 0)
+        if constexpr ((K & kernel_feature::media) != 0) {
             found = intersect_deferred_media<any_hit>(deferred, world_length, t_min, t_max, hit, found);
+            found = intersect_filling_media<any_hit>(scene, ray, world_length, t_min, t_max, hit, found);
+        }
         return found;
     };
     // A scene of one group placed once, untransformed (no instances at all), has nothing for a TLAS to
@@ -357,6 +376,8 @@ int intersect_scene_pair(const CompiledScene& scene, const Ray& ra, Hit* ha, con
             if constexpr (media) {  // as intersect_scene's finish()
                 found_a = intersect_deferred_media<false>(deferred_a, length_a, 0.0f, t_max_a, ha, found_a);
                 found_b = intersect_deferred_media<false>(deferred_b, length_b, 0.0f, t_max_b, hb, found_b);
+                found_a = intersect_filling_media<false>(scene, ra, length_a, 0.0f, t_max_a, ha, found_a);
+                found_b = intersect_filling_media<false>(scene, rb, length_b, 0.0f, t_max_b, hb, found_b);
             }
             return int(found_a) | int(found_b) << 1;
         }
@@ -571,6 +592,23 @@ int intersect_scene_bundle(const CompiledScene& scene, const Ray* rays, int coun
     return (sphere_best | plane_best | written_best) & lanes_in;
 }
 
+/// The density of the medium `prim` of `blas` times the world length of the part of the ray `r` (in the
+/// BLAS's space) inside it over (0, t_max): its optical depth there.
+inline float medium_optical_depth(const Blas& blas, const Primitive& prim, const Ray& r, float world_length, float t_max) {
+    float t0, t1;
+    bool crosses;
+    if (prim.type == PrimType::medium_sphere) {
+        crosses = sphere_line_interval(blas.spheres[prim.index], r, &t0, &t1);
+    } else {
+        int f0, f1;
+        crosses = box_line_interval(blas.boxes[prim.index], r, &t0, &t1, &f0, &f1);
+    }
+    if (!crosses) return 0.0f;
+    t0 = max_or_second(t0, 0.0f);
+    t1 = min_or_second(t1, t_max);
+    return t0 < t1 ? prim.density * ((t1 - t0) * world_length) : 0.0f;  // (adding 0 leaves a sum's bits)
+}
+
 /// Whether a surface lies along the ray in (0, t_max) in one BLAS (the ray in its object space), adding to
 /// `optical_depth` the density times the world length of the ray's part inside each medium before t_max.
 /// With `leaf_root`, a BLAS of one leaf block is tested inline (as intersect_blas). `wide`, when given, is `r`
@@ -592,19 +630,7 @@ bool shadow_blas(const Blas& blas, const Ray& r, float world_length, float t_max
                 if constexpr ((K & kernel_feature::media) != 0)
                     for (uint32_t prim_index : blas.item_blocks[leaf.index].item) {
                         if (prim_index == ~0u) break;
-                        const Primitive& prim = blas.prims[prim_index];
-                        float t0, t1;
-                        bool crosses;
-                        if (prim.type == PrimType::medium_sphere) {
-                            crosses = sphere_line_interval(blas.spheres[prim.index], r, &t0, &t1);
-                        } else {
-                            int f0, f1;
-                            crosses = box_line_interval(blas.boxes[prim.index], r, &t0, &t1, &f0, &f1);
-                        }
-                        if (!crosses) continue;
-                        t0 = max_or_second(t0, 0.0f);
-                        t1 = min_or_second(t1, tmax);
-                        if (t0 < t1) optical_depth += prim.density * ((t1 - t0) * world_length);
+                        optical_depth += medium_optical_depth(blas, blas.prims[prim_index], r, world_length, tmax);
                     }
                 return false;  // media attenuate; only surfaces block
         }
@@ -645,7 +671,12 @@ float scene_transmittance(const CompiledScene& scene, const Ray& ray, float t_ma
         });
     }
     if (blocked) return 0.0f;
-    return (K & kernel_feature::media) != 0 ? std::exp(-optical_depth) : 1.0f;
+    if constexpr ((K & kernel_feature::media) == 0) return 1.0f;
+    for (const FillingMedium& m : scene.filling_media) {
+        const Blas& blas = scene.blases[scene.instances[m.instance].blas];
+        optical_depth += medium_optical_depth(blas, blas.prims[m.prim], ray, world_length, t_max);
+    }
+    return std::exp(-optical_depth);
 }
 
 }  // namespace
@@ -1101,7 +1132,7 @@ private:
     /// CompiledScene::packet_quads, for a box scene whose room is one block of axis-aligned quads.
     void collect_packet_quads() {
         const Blas& room = m_out.blases[m_out.instances[m_out.box_scene_root].blas];
-        if (!m_out.planes.empty()) return;
+        if (!m_out.planes.empty() || !m_out.filling_media.empty()) return;  // rays would meet more than the block
         int count = 0;
         if (room.bvh.root.kind == leaf_quads) {
             const QuadBlock& block = room.quad_blocks[room.bvh.root.index];
@@ -1390,6 +1421,14 @@ private:
 
         std::vector<int> blas_of_group(m_scene.groups.size(), -1);
         const DTransform render_from_world = DTransform::translate(-m_out.render_origin);
+        auto render_from_object = [&](const Placement& pl) {
+            return then(DTransform::translate(m_group_info[pl.group].origin), then(pl.world_from_group, render_from_world));
+        };
+        // Whether every placement of a group is the identity in render space: only then may its BLAS leave
+        // filling media to the scene (FillingMedium), which tests them with the ray in render space.
+        std::vector<char> placed_as_is(m_scene.groups.size(), 1);
+        for (const Placement& pl : m_placements)
+            if (!render_from_object(pl).to_float().is_identity()) placed_as_is[pl.group] = 0;
         for (const Placement& pl : m_placements) {
             const GroupInfo& info = m_group_info[pl.group];
             const Group& group = m_scene.groups[pl.group];
@@ -1416,21 +1455,24 @@ private:
             if (!info.has_bounded) continue;
             if (blas_of_group[pl.group] < 0) {
                 blas_of_group[pl.group] = static_cast<int>(m_out.blases.size());
-                m_out.blases.push_back(build_blas(pl.group, info.origin));
+                m_out.blases.push_back(build_blas(pl.group, info.origin, m_options.filling_media && placed_as_is[pl.group]));
             }
-            DTransform render_from_object = then(DTransform::translate(info.origin), render_from_group);
+            DTransform object_to_render = render_from_object(pl);
             InstancePrim inst;
-            inst.world_from_object = render_from_object.to_float();
-            inst.object_from_world = render_from_object.inverse().to_float();
+            inst.world_from_object = object_to_render.to_float();
+            inst.object_from_world = object_to_render.inverse().to_float();
             inst.blas = static_cast<uint32_t>(blas_of_group[pl.group]);
             inst.identity = inst.world_from_object.is_identity();
+            const auto inst_index = static_cast<uint32_t>(m_out.instances.size());
+            for (uint32_t prim : m_out.blases[inst.blas].filling) m_out.filling_media.push_back({inst_index, prim});
             m_out.instances.push_back(inst);
         }
         return true;
     }
 
-    /// One group's bounded objects as primitives in float coordinates relative to `origin`, under a BVH.
-    Blas build_blas(uint32_t group_index, DVec3 origin) {
+    /// One group's bounded objects as primitives in float coordinates relative to `origin`, under a BVH; with
+    /// `may_leave_filling`, media that fill the group stay out of it (Blas::filling).
+    Blas build_blas(uint32_t group_index, DVec3 origin, bool may_leave_filling) {
         const Group& group = m_scene.groups[group_index];
         Blas blas;
         blas.group = group_index;
@@ -1466,6 +1508,7 @@ private:
                             : prim.type == PrimType::box  ? leaf_boxes
                                                           : leaf_items);
         }
+        if (may_leave_filling) leave_filling_media(blas, bounds);
         // Media one per leaf: a medium's test hashes the ray and solves for its boundary, so a small one
         // (the subsurface of final's glass ball) is better culled by its own box than tested beside fog
         // that fills the scene.
@@ -1474,6 +1517,30 @@ private:
             return make_leaf_block(blas, kind, items);
         }, simd_width, 1u << leaf_items);
         return blas;
+    }
+
+    /// Moves to blas.filling the media whose bounds hold those of every other primitive of the BLAS (there
+    /// being at least one other), emptying their `bounds` so that the BVH skips them.
+    static void leave_filling_media(Blas& blas, std::vector<Aabb>& bounds) {
+        const size_t n = bounds.size();
+        if (n < 2) return;
+        std::vector<Aabb> after(n + 1);  // after[i]: the union of bounds[i..n)
+        for (size_t i = n; i-- > 0;) after[i] = merge(after[i + 1], bounds[i]);
+        std::vector<uint32_t> filling;
+        Aabb before;  // the union of bounds[0..i)
+        for (size_t i = 0; i < n; ++i) {
+            const PrimType type = blas.prims[i].type;
+            if (type == PrimType::medium_sphere || type == PrimType::medium_box) {
+                const Aabb others = merge(before, after[i + 1]);
+                const Aabb& b = bounds[i];
+                if (glm::all(glm::lessThanEqual(b.lower, others.lower)) && glm::all(glm::greaterThanEqual(b.upper, others.upper)))
+                    filling.push_back(static_cast<uint32_t>(i));
+            }
+            before.expand(bounds[i]);
+        }
+        if (filling.size() == n) filling.pop_back();  // media that all fill each other: one stays for the BVH
+        for (uint32_t i : filling) bounds[i] = Aabb{};
+        blas.filling = std::move(filling);
     }
 
     static uint32_t make_leaf_block(Blas& blas, uint8_t kind, std::span<const uint32_t> items) {

@@ -56,6 +56,8 @@ struct Blas {
     HugePageVector<QuadBlock> quad_blocks;  ///< leaves of kind leaf_quads
     HugePageVector<BoxBlock> box_blocks;  ///< leaves of kind leaf_boxes
     HugePageVector<ItemBlock> item_blocks;  ///< leaves of kind leaf_items: indices into prims
+    /// Media kept out of the BVH because they fill the group (CompiledScene::filling_media): indices into prims.
+    std::vector<uint32_t> filling;
     /// Bytes of the BVH and its leaf blocks.
     size_t bvh_bytes() const {
         return bvh.nodes.size() * sizeof(WideNode) + sphere_blocks.size() * sizeof(SphereBlock) +
@@ -69,6 +71,15 @@ struct InstancePrim {
     Transform object_from_world;
     uint32_t blas = 0;
     bool identity = true;
+};
+
+/// A medium of an identity instance whose bounds hold every other primitive of its group (final's fog):
+/// nearly every ray that enters the group's box meets it, and the BVH would make its box the group's. It is
+/// left out of the BLAS's BVH, so that the group's box, and the TLAS's, are those of the surfaces, and every
+/// query tests it after the BVHs (as the deferred media), as it tests planes before them.
+struct FillingMedium {
+    uint32_t instance = 0;  ///< an identity instance
+    uint32_t prim = 0;  ///< index into that instance's BLAS prims
 };
 
 struct PlanePrim {
@@ -162,6 +173,7 @@ public:
     int packet_quad_count = -1;
     bool packet_ready() const { return packet_quad_count >= 0; }
     std::vector<PlanePrim> planes;
+    std::vector<FillingMedium> filling_media;
     std::vector<Texture> textures;
     std::vector<Image> images;
     std::vector<PerlinTable> perlin_tables;
@@ -332,6 +344,9 @@ struct CompileOptions {
     /// space is world space and every group keeps its own coordinates: for tests of the intersection code
     /// at large coordinates.
     bool recentre = true;
+    /// Keep media that fill their group out of its BVH (FillingMedium). Off, every medium is in its BVH:
+    /// for tests that compare the two.
+    bool filling_media = true;
     ResourceLimits limits;
 };
 Result<CompiledScene> compile_scene(const Scene& scene, const CompileOptions& options = {});
