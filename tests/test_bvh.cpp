@@ -790,3 +790,95 @@ TEST(FillingMedia, SameHitsAsWithTheMediumInsideTheBvh) {
     EXPECT_EQ(compile_ok(*make_builtin_scene("final")).filling_media.size(), 1u);
     EXPECT_TRUE(compile_ok(*make_builtin_scene("cornell-smoke")).filling_media.empty());
 }
+
+namespace {
+
+/// How many leaves of each kind a wide BVH has (index: the kind).
+std::array<int, 16> leaf_kinds(const WideBvh& bvh) {
+    std::array<int, 16> count{};
+    if (bvh.root.kind != wide_node) {
+        count[bvh.root.kind] += bvh.root.kind != wide_empty;
+        return count;
+    }
+    for (const WideNode& node : bvh.nodes)
+        for (uint32_t child : node.child)
+            if (uint32_t kind = child >> wide_index_bits; kind >= wide_first_leaf_kind) ++count[kind];
+    return count;
+}
+
+}  // namespace
+
+// A medium's free flight is decided on its whole part of the ray, and t_max only cuts the hit off: so the
+// answer at any t_max is the answer at infinity kept when it lies before t_max, bit for bit, which lets a
+// query test dense media as soon as it meets them and thin ones once its surfaces have shortened the ray.
+TEST(Media, TheFlightsDecisionIsTheSameWhateverTheQuerysTMax) {
+    Scene s;
+    uint32_t fog = add_isotropic(s, Color(0.8f));
+    s.groups[0].objects.push_back({SphereShape{DVec3(0, 0, 0), 3.0, std::nullopt}, fog, 0.4f});
+    s.groups[0].objects.push_back({BoxShape{DVec3(4, -2, -2), DVec3(9, 2, 2)}, fog, 0.05f});
+    CompiledScene c = compile_ok(s);
+    const Blas& blas = c.blases[0];
+    Rng rng(5, 6);
+    int hits = 0, cut = 0;
+    for (int i = 0; i < 20000; ++i) {
+        Ray r;
+        const uint32_t prim = i % 2;
+        r.origin = random_vec(rng, -6, 11);
+        const Vec3 target = prim == 0 ? random_vec(rng, -3, 3) : Vec3(6.5f, 0, 0) + random_vec(rng, -2, 2);  // (inside or not)
+        r.direction = (0.5f + rng.next_float()) * normalize(target - r.origin);
+        r.key = rng.next_u32();
+        const float world_length = length(r.direction);
+        float t_far = 0.0f;
+        Vec2 uv;
+        uint8_t face;
+        const bool far = intersect_primitive(blas, prim, 0, r, world_length, 0.0f, infinity, &t_far, &uv, &face);
+        hits += far;
+        for (float t_max : {far ? t_far : 1.0f, far ? std::nextafter(t_far, infinity) : 5.0f, far ? 0.999f * t_far : 10.0f,
+                            far ? 1.001f * t_far : 20.0f, 15.0f * rng.next_float()}) {
+            float t = 0.0f;
+            const bool near = intersect_primitive(blas, prim, 0, r, world_length, 0.0f, t_max, &t, &uv, &face);
+            ASSERT_EQ(near, far && t_far < t_max) << "ray " << i << " prim " << prim << " t_max " << t_max;
+            if (near) ASSERT_EQ(std::memcmp(&t, &t_far, sizeof(float)), 0) << "ray " << i;
+            cut += far && !near;
+        }
+    }
+    EXPECT_GT(hits, 3000);
+    EXPECT_GT(cut, 3000);
+}
+
+// Media whose optical depth along their box's diagonal is 2 or more get leaves of their own kind, tested as
+// soon as a walk meets them; thin ones are deferred. Both kinds in one random scene, against brute force.
+TEST(Media, DenseAndThinMediaFindTheBruteForceHitsBitForBit) {
+    Rng rng(8, 9);
+    Scene s = random_scene(8, 0, false);
+    uint32_t fog = add_isotropic(s, Color(0.7f));
+    std::vector<Vec3> centres;
+    for (int i = 0; i < 40; ++i) {
+        centres.push_back(random_vec(rng, -20, 20));
+        const float radius = 0.5f + 2.0f * rng.next_float();
+        s.groups[0].objects.push_back({SphereShape{DVec3(centres.back()), radius, std::nullopt}, fog, i % 2 ? 2.0f : 0.05f});
+    }
+    CompiledScene c = compile_ok(s);
+    const std::array<int, 16> kinds = leaf_kinds(c.blases[0].bvh);
+    EXPECT_GE(kinds[leaf_dense_media], 20);
+    EXPECT_GE(kinds[leaf_items], 20);
+    int medium_hits = 0;
+    for (int i = 0; i < 5000; ++i) {
+        Ray r;
+        r.origin = random_vec(rng, -25, 25);
+        r.direction = i % 2 ? sample_uniform_sphere(Vec2(rng.next_float(), rng.next_float()))
+                            : normalize(centres[i / 2 % centres.size()] + random_vec(rng, -1, 1) - r.origin);  // at a medium
+        r.time = rng.next_float();
+        r.key = rng.next_u32();
+        Hit a, b;
+        const bool ha = c.intersect(r, 0.0f, infinity, &a), hb = c.intersect_brute_force(r, 0.0f, infinity, &b);
+        ASSERT_EQ(ha, hb) << "ray " << i;
+        if (!ha) continue;
+        ASSERT_EQ(std::memcmp(&a.t, &b.t, sizeof(float)), 0) << "ray " << i;
+        ASSERT_EQ(a.prim, b.prim) << "ray " << i;
+        medium_hits += a.kind == SurfaceKind::medium;
+        ASSERT_EQ(c.occluded(r, a.t), false) << "ray " << i;  // nothing before the nearest hit
+        ASSERT_EQ(c.occluded(r, std::nextafter(a.t, infinity)), true) << "ray " << i;
+    }
+    EXPECT_GT(medium_hits, 500);
+}

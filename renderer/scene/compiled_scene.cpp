@@ -33,15 +33,18 @@ inline bool flight_surely_beyond(float u, float length, float density) { return 
 /// The medium's random number for this ray.
 inline float medium_u(const Ray& ray, uint32_t identity) { return unit_float(hash32(ray.key, identity)); }
 
+/// Whether the flight ends inside the medium decides on the whole of its part of the ray past t_min, and
+/// the hit is then kept only before t_max: so the decision is the same whatever t_max a query has come
+/// down to when it tests the medium, and a query may test media in any order, before its surfaces or after.
+/// t_max serves only to stop early, where the flight surely ends beyond it.
 bool intersect_medium(float t_enter, float t_exit, float density, float u, float world_length, float t_min,
                       float t_max, float* t) {
     t_enter = max_or_second(t_enter, t_min);  // std::fmax and fmin, without their library calls
-    t_exit = min_or_second(t_exit, t_max);
-    if (!(t_enter < t_exit)) return false;
-    float inside = (t_exit - t_enter) * world_length;
-    if (flight_surely_beyond(u, inside, density)) return false;
+    const float reach = min_or_second(t_exit, t_max);
+    if (!(t_enter < reach)) return false;
+    if (flight_surely_beyond(u, (reach - t_enter) * world_length, density)) return false;
     float flight = -std::log1p(-u) / density;
-    if (!(flight < inside)) return false;
+    if (!(flight < (t_exit - t_enter) * world_length)) return false;
     *t = t_enter + flight / world_length;
     return *t > t_min && *t < t_max;
 }
@@ -248,11 +251,16 @@ struct BlasLeafTest {
             }
             default: {  // media: only scenes with them have such leaves
                 if constexpr ((K & kernel_feature::media) == 0) return false;
-                if (deferred.count < DeferredMedia::capacity) {
+                if (leaf.kind == leaf_items && deferred.count < DeferredMedia::capacity) {
                     deferred.add(blas, inst_index, leaf.index, r);
                     return false;
                 }
-                return intersect_media_leaf<any_hit>(blas, inst_index, leaf.index, r, world_length, t_min, tmax, hit);
+                // A dense medium (or one past the deferral's room) at once: a ray through it mostly scatters
+                // there, and its flight then bounds the rest of the walk. A surface met later at exactly the
+                // flight's distance still wins, as it does over a deferred medium: t_max goes one step past.
+                if (!intersect_media_leaf<any_hit>(blas, inst_index, leaf.index, r, world_length, t_min, tmax, hit)) return false;
+                tmax = std::bit_cast<float>(std::bit_cast<uint32_t>(tmax) + 1u);  // tmax > t_min >= 0: the next float
+                return true;
             }
         }
     }
@@ -1503,19 +1511,23 @@ private:
         kinds.reserve(blas.prims.size());
         for (const Primitive& prim : blas.prims) {
             bounds.push_back(primitive_bounds(blas, prim, m_time0, m_time1));
+            // A medium whose optical depth along its box's diagonal is 2 or more scatters most rays that
+            // cross it: it is dense, tested as soon as met.
+            const bool dense = prim.density * length(bounds.back().extent()) >= 2.0f;
             kinds.push_back(prim.type == PrimType::sphere ? leaf_spheres
                             : prim.type == PrimType::quad ? leaf_quads
                             : prim.type == PrimType::box  ? leaf_boxes
+                            : dense                       ? leaf_dense_media
                                                           : leaf_items);
         }
         if (may_leave_filling) leave_filling_media(blas, bounds);
         // Media one per leaf: a medium's test hashes the ray and solves for its boundary, so a small one
         // (the subsurface of final's glass ball) is better culled by its own box than tested beside fog
         // that fills the scene.
-        static_assert(leaf_items < 32);
+        static_assert(leaf_items < 32 && leaf_dense_media < 32);
         blas.bvh = build_wide_bvh(bounds, kinds, [&](uint8_t kind, std::span<const uint32_t> items) {
             return make_leaf_block(blas, kind, items);
-        }, simd_width, 1u << leaf_items);
+        }, simd_width, 1u << leaf_items | 1u << leaf_dense_media);
         return blas;
     }
 

@@ -37,11 +37,14 @@ struct Primitive {
 };
 
 /// Leaf kinds of a BLAS's wide BVH: surface spheres, quads and boxes in blocks tested a register at a time,
-/// media as primitive indices tested one by one. The TLAS's leaves are blocks of instance indices.
+/// media as primitive indices tested one by one: thin ones (leaf_items) once the surfaces have shortened
+/// the ray, dense ones (leaf_dense_media) as soon as they are met. The TLAS's leaves are blocks of instance
+/// indices.
 inline constexpr uint8_t leaf_spheres = wide_first_leaf_kind;
 inline constexpr uint8_t leaf_quads = wide_first_leaf_kind + 1;
 inline constexpr uint8_t leaf_items = wide_first_leaf_kind + 2;
 inline constexpr uint8_t leaf_boxes = wide_first_leaf_kind + 3;
+inline constexpr uint8_t leaf_dense_media = wide_first_leaf_kind + 4;
 
 /// The primitives of one group in the group's own (object) space, under their BVH.
 struct Blas {
@@ -55,7 +58,7 @@ struct Blas {
     HugePageVector<SphereBlock> sphere_blocks;  ///< leaves of kind leaf_spheres
     HugePageVector<QuadBlock> quad_blocks;  ///< leaves of kind leaf_quads
     HugePageVector<BoxBlock> box_blocks;  ///< leaves of kind leaf_boxes
-    HugePageVector<ItemBlock> item_blocks;  ///< leaves of kind leaf_items: indices into prims
+    HugePageVector<ItemBlock> item_blocks;  ///< leaves of kind leaf_items and leaf_dense_media: indices into prims
     /// Media kept out of the BVH because they fill the group (CompiledScene::filling_media): indices into prims.
     std::vector<uint32_t> filling;
     /// Bytes of the BVH and its leaf blocks.
