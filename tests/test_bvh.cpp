@@ -838,7 +838,9 @@ TEST(Media, TheFlightsDecisionIsTheSameWhateverTheQuerysTMax) {
             float t = 0.0f;
             const bool near = intersect_primitive(blas, prim, 0, r, world_length, 0.0f, t_max, &t, &uv, &face);
             ASSERT_EQ(near, far && t_far < t_max) << "ray " << i << " prim " << prim << " t_max " << t_max;
-            if (near) ASSERT_EQ(std::memcmp(&t, &t_far, sizeof(float)), 0) << "ray " << i;
+            if (near) {
+                ASSERT_EQ(std::memcmp(&t, &t_far, sizeof(float)), 0) << "ray " << i;
+            }
             cut += far && !near;
         }
     }

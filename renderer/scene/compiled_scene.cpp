@@ -30,8 +30,12 @@ std::string with_thousands(uint64_t n) {
 /// and the divisions, so the early answer is always the one the full test gives.
 inline bool flight_surely_beyond(float u, float length, float density) { return u >= length * density * (1.0f + 0x1p-20f); }
 
-/// The medium's random number for this ray.
-inline float medium_u(const Ray& ray, uint32_t identity) { return unit_float(hash32(ray.key, identity)); }
+/// A medium's identity: its primitive and the instance it is met in.
+inline uint32_t medium_identity(uint32_t instance, uint32_t prim_index) { return instance * 0x9e3779b9u + prim_index; }
+/// The medium's random number for this ray, hash32(key, identity), from mix64(identity) (`mixed`), which a
+/// medium tested by every ray keeps (FillingMedium).
+inline float medium_u_mixed(const Ray& ray, uint64_t mixed) { return unit_float(static_cast<uint32_t>(mix64(ray.key ^ mixed) >> 32)); }
+inline float medium_u(const Ray& ray, uint32_t identity) { return medium_u_mixed(ray, mix64(identity)); }
 
 /// Whether the flight ends inside the medium decides on the whole of its part of the ray past t_min, and
 /// the hit is then kept only before t_max: so the decision is the same whatever t_max a query has come
@@ -69,13 +73,12 @@ SurfaceKind kind_of(PrimType type) {
     return SurfaceKind::closed;
 }
 
-/// intersect_prim() for a medium, `prim` being prims[prim_index] of `blas`.
-GLINT_HOT_INLINE bool intersect_medium_prim(const Blas& blas, const Primitive& prim, uint32_t prim_index, uint32_t instance,
-                                            const Ray& ray, float world_length, float t_min, float t_max, float* t) {
+/// intersect_prim() for a medium `prim` of `blas`, `u` being its random number for the ray (medium_u).
+GLINT_HOT_INLINE bool intersect_medium_prim(const Blas& blas, const Primitive& prim, float u, const Ray& ray,
+                                            float world_length, float t_min, float t_max, float* t) {
     // The part of the ray inside the medium is at most (t_max - t_min) long (both rounded monotonically),
     // so a flight surely beyond that needs no boundary test at all: once the surfaces have shortened t_max
     // (media are tested last), that is most rays through thin fog.
-    float u = medium_u(ray, instance * 0x9e3779b9u + prim_index);
     if (flight_surely_beyond(u, (t_max - t_min) * world_length, prim.density)) return false;
     float t0, t1;
     if (prim.type == PrimType::medium_sphere) {
@@ -100,7 +103,9 @@ bool intersect_prim(const Blas& blas, uint32_t prim_index, uint32_t instance, co
             return true;
         }
         case PrimType::medium_sphere:
-        case PrimType::medium_box: return intersect_medium_prim(blas, prim, prim_index, instance, ray, world_length, t_min, t_max, t);
+        case PrimType::medium_box:
+            return intersect_medium_prim(blas, prim, medium_u(ray, medium_identity(instance, prim_index)), ray, world_length, t_min,
+                                         t_max, t);
     }
     return false;
 }
@@ -173,7 +178,8 @@ bool intersect_media_leaf(const Blas& blas, uint32_t inst_index, uint32_t block_
     for (uint32_t prim_index : block.item) {  // media only: the BLAS's leaves of items are its media
         if (prim_index == ~0u) break;
         float t;
-        if (!intersect_medium_prim(blas, blas.prims[prim_index], prim_index, inst_index, r, world_length, t_min, t_max, &t))
+        if (!intersect_medium_prim(blas, blas.prims[prim_index], medium_u(r, medium_identity(inst_index, prim_index)), r,
+                                   world_length, t_min, t_max, &t))
             continue;
         t_max = t;
         *hit = {t, inst_index, prim_index, Vec2(0.0f), 0, SurfaceKind::medium};
@@ -205,7 +211,9 @@ GLINT_HOT_INLINE bool intersect_filling_media(const CompiledScene& scene, const 
         if (any_hit && found) break;
         const Blas& blas = scene.blases[scene.instances[m.instance].blas];
         float t;
-        if (!intersect_medium_prim(blas, blas.prims[m.prim], m.prim, m.instance, ray, world_length, t_min, t_max, &t)) continue;
+        if (!intersect_medium_prim(blas, blas.prims[m.prim], medium_u_mixed(ray, m.mixed_identity), ray, world_length, t_min,
+                                   t_max, &t))
+            continue;
         t_max = t;
         *hit = {t, m.instance, m.prim, Vec2(0.0f), 0, SurfaceKind::medium};
         found = true;
@@ -1472,7 +1480,8 @@ private:
             inst.blas = static_cast<uint32_t>(blas_of_group[pl.group]);
             inst.identity = inst.world_from_object.is_identity();
             const auto inst_index = static_cast<uint32_t>(m_out.instances.size());
-            for (uint32_t prim : m_out.blases[inst.blas].filling) m_out.filling_media.push_back({inst_index, prim});
+            for (uint32_t prim : m_out.blases[inst.blas].filling)
+                m_out.filling_media.push_back({inst_index, prim, mix64(medium_identity(inst_index, prim))});
             m_out.instances.push_back(inst);
         }
         return true;

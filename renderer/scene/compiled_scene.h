@@ -83,6 +83,7 @@ struct InstancePrim {
 struct FillingMedium {
     uint32_t instance = 0;  ///< an identity instance
     uint32_t prim = 0;  ///< index into that instance's BLAS prims
+    uint64_t mixed_identity = 0;  ///< mix64 of its identity, the half of its random number's hash every ray shares
 };
 
 struct PlanePrim {
