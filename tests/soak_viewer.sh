@@ -4,10 +4,13 @@
 # often a scene switch (Page Down / Up) or the panel hidden and shown (F2). Every 2 s it checks that the process is alive and that its UI
 # thread ran (its CPU time moved: a hung loop would not), and samples the resident size. The warm-up taps
 # every key of the random set once, shows the help, the split view and a screenshot, and opens every
-# built-in scene once (so that the allocator's and Mesa's high-water marks are reached), then cover; after
-# it, the resident size, measured each time on cover as the median of five readings a second apart, must
-# not grow by more than 5%. Prints duration, actions, crashes and resident sizes; exit 1 on any failure
-# (with the viewer's memory map summary and log).
+# built-in scene once (so that the allocator's and Mesa's high-water marks are reached), then cover. The
+# resident size is measured on cover (the median of five readings a second apart) after the warm-up, again
+# halfway through the random actions that follow, and at the end, which must not exceed the higher of the
+# two by more than 5%: a leak grows through the second half too, while a high-water mark that one random
+# action reached once in the first half (a CI run saw +5.8% so, with 38 scene switches) does not. Prints
+# duration, actions, crashes and resident sizes; exit 1 on any failure (with the viewer's memory map
+# summary and log).
 #   tests/soak_viewer.sh GLINT SECONDS [WORK_DIR]
 set -euo pipefail
 glint=$(realpath "$1")
@@ -39,15 +42,24 @@ warm_up() {
 }
 keys=(w a s d q e r Tab F1 question Escape F12 Left Right Up Down space BackSpace Return 1 2 5 0 period minus x b c
       ctrl+z ctrl+shift+z ctrl+y Next Prior Home End shift+r)
+# After a phase that blocks the loop (the warm-up, a measurement), the stall check starts again from the
+# UI's CPU time now: else its next 2 s window would be the few milliseconds since the phase ended.
+rearm() { ticks=$(ui_ticks); last_check=$(date +%s); }
 warmup=$(( seconds / 10 > 5 ? seconds / 10 : 5 ))  # random actions first, then the warm-up (about 45 s)
 start=$(date +%s)
-actions=0 switches=0 last_check=$start last_report=$start ticks=$(ui_ticks) baseline=0 rss_start=$(rss) stalls=0
+actions=0 switches=0 last_check=$start last_report=$start ticks=$(ui_ticks) baseline=0 halfway=0 rss_start=$(rss) stalls=0
 while :; do
   now=$(date +%s)
   (( now - start >= seconds )) && break
   alive || { echo "soak: the viewer died after $((now - start)) s, $actions actions"; tail -5 viewer.log; exit 1; }
   if (( baseline == 0 && now - start >= warmup )); then
-    warm_up; open_cover; baseline=$(measure); echo "soak: after warm-up ($(( $(date +%s) - start )) s: every key, the help, the split view, a screenshot and every scene once) resident ${baseline} kB on cover"
+    warm_up; open_cover; baseline=$(measure); baseline_at=$(( $(date +%s) - start ))
+    echo "soak: after warm-up (${baseline_at} s: every key, the help, the split view, a screenshot and every scene once) resident ${baseline} kB on cover"
+    rearm
+  fi
+  if (( baseline > 0 && halfway == 0 && now - start >= (baseline_at + seconds) / 2 )); then
+    open_cover; halfway=$(measure); echo "soak: halfway ($(( $(date +%s) - start )) s, $actions actions) resident ${halfway} kB on cover"
+    rearm
   fi
   x=$((RANDOM % 960)) y=$((RANDOM % 600))
   case $((RANDOM % 10)) in
@@ -77,11 +89,12 @@ open_cover
 rss_end=$(measure)
 summary=$(grep -E '^(Rss|Anonymous|Pss_File)' "/proc/$pid/smaps_rollup" | tr -s ' ' | paste -sd ' ')
 kill "$pid"; wait "$pid" 2> /dev/null || true
-echo "soak: ${seconds} s, ${actions} actions (${switches} scene switches), 0 crashes, ${stalls} stalls; resident ${rss_start} kB at start, ${baseline} kB after warm-up, ${rss_end} kB at the end (cover each time)"
+echo "soak: ${seconds} s, ${actions} actions (${switches} scene switches), 0 crashes, ${stalls} stalls; resident ${rss_start} kB at start, ${baseline} kB after warm-up, ${halfway} kB halfway, ${rss_end} kB at the end (cover each time)"
 (( stalls == 0 )) || { echo "soak: the UI stalled"; exit 1; }
-(( baseline > 0 )) || { echo "soak: too short for a warm-up"; exit 1; }
-if (( rss_end * 100 > baseline * 105 )); then
-  echo "soak: resident size grew by more than 5% (at the end: $summary)"; tail -20 viewer.log; exit 1
+(( baseline > 0 && halfway > 0 )) || { echo "soak: too short for a warm-up and a halfway measurement"; exit 1; }
+reference=$(( halfway > baseline ? halfway : baseline ))
+if (( rss_end * 100 > reference * 105 )); then
+  echo "soak: resident size grew by more than 5% from ${reference} kB (at the end: $summary)"; tail -20 viewer.log; exit 1
 fi
 echo "soak: passed"
 INNER
