@@ -73,20 +73,23 @@ SurfaceKind kind_of(PrimType type) {
     return SurfaceKind::closed;
 }
 
+/// Where the line of `ray` (in the BLAS's space) enters and leaves the boundary of the medium `prim` of
+/// `blas`, if it meets it.
+GLINT_HOT_INLINE bool medium_interval(const Blas& blas, const Primitive& prim, const Ray& ray, float* t0, float* t1) {
+    if (prim.type == PrimType::medium_sphere) return sphere_line_interval(blas.spheres[prim.index], ray, t0, t1);
+    int f0, f1;
+    return box_line_interval(blas.boxes[prim.index], ray, t0, t1, &f0, &f1);
+}
+
 /// intersect_prim() for a medium `prim` of `blas`, `u` being its random number for the ray (medium_u).
 GLINT_HOT_INLINE bool intersect_medium_prim(const Blas& blas, const Primitive& prim, float u, const Ray& ray,
                                             float world_length, float t_min, float t_max, float* t) {
     // The part of the ray inside the medium is at most (t_max - t_min) long (both rounded monotonically),
     // so a flight surely beyond that needs no boundary test at all: once the surfaces have shortened t_max
-    // (media are tested last), that is most rays through thin fog.
+    // (thin media are tested after them), that is most rays through thin fog.
     if (flight_surely_beyond(u, (t_max - t_min) * world_length, prim.density)) return false;
     float t0, t1;
-    if (prim.type == PrimType::medium_sphere) {
-        if (!sphere_line_interval(blas.spheres[prim.index], ray, &t0, &t1)) return false;
-    } else {
-        int f0, f1;
-        if (!box_line_interval(blas.boxes[prim.index], ray, &t0, &t1, &f0, &f1)) return false;
-    }
+    if (!medium_interval(blas, prim, ray, &t0, &t1)) return false;
     return intersect_medium(t0, t1, prim.density, u, world_length, t_min, t_max, t);
 }
 
@@ -612,14 +615,7 @@ int intersect_scene_bundle(const CompiledScene& scene, const Ray* rays, int coun
 /// BLAS's space) inside it over (0, t_max): its optical depth there.
 inline float medium_optical_depth(const Blas& blas, const Primitive& prim, const Ray& r, float world_length, float t_max) {
     float t0, t1;
-    bool crosses;
-    if (prim.type == PrimType::medium_sphere) {
-        crosses = sphere_line_interval(blas.spheres[prim.index], r, &t0, &t1);
-    } else {
-        int f0, f1;
-        crosses = box_line_interval(blas.boxes[prim.index], r, &t0, &t1, &f0, &f1);
-    }
-    if (!crosses) return 0.0f;
+    if (!medium_interval(blas, prim, r, &t0, &t1)) return 0.0f;
     t0 = max_or_second(t0, 0.0f);
     t1 = min_or_second(t1, t_max);
     return t0 < t1 ? prim.density * ((t1 - t0) * world_length) : 0.0f;  // (adding 0 leaves a sum's bits)
