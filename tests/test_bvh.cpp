@@ -616,8 +616,9 @@ int check_pairs(const CompiledScene& c, uint64_t seed, int count) {
 
 // The stream kernels trace two paths' segments in one query whose traversals interleave
 // (CompiledScene::intersect_pair_kernel): each ray must find exactly what it finds alone, in a scene of one
-// group (the interleaved traversal, media tested after the surfaces) and in one with instances (the two
-// rays one after the other).
+// group (the interleaved traversal, media tested after the surfaces; in the cover, whose leaves are all
+// spheres, the walk that never reads a leaf's kind) and in one with instances (the two rays one after the
+// other).
 TEST(RayPairs, EachFindsWhatItFindsAloneBitForBit) {
     constexpr uint32_t one_group = kernel_feature::motion | kernel_feature::media;
     for (uint64_t seed = 1; seed <= 3; ++seed) {
@@ -625,11 +626,13 @@ TEST(RayPairs, EachFindsWhatItFindsAloneBitForBit) {
         ASSERT_EQ(c.instances.size(), 1u);
         ASSERT_EQ(c.features.kernel_mask() & ~one_group, 0u);
         ASSERT_FALSE(c.planes.empty());
+        EXPECT_FALSE(c.blases[c.instances[0].blas].spheres_only);  // the walk that reads each leaf's kind
         EXPECT_GT(check_pairs<one_group>(c, seed, 3000), 1000) << "seed " << seed;
         EXPECT_GT(check_pairs<kernel_feature::all>(c, seed, 500), 100) << "seed " << seed;
     }
     CompiledScene cover = compile_ok(*make_builtin_scene("cover"));
     EXPECT_EQ(cover.features.kernel_mask(), 0u);
+    EXPECT_TRUE(cover.blases[cover.instances[0].blas].spheres_only);  // the walk that takes every leaf for spheres
     EXPECT_GT(check_pairs<0>(cover, 4, 3000), 1000);
     CompiledScene room = compile_ok(room_with_rotated_boxes(5, 3));
     EXPECT_NE(room.features.kernel_mask() & kernel_feature::transforms, 0u);

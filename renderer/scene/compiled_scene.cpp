@@ -225,8 +225,10 @@ GLINT_HOT_INLINE bool intersect_filling_media(const CompiledScene& scene, const 
 }
 
 /// The leaf test of one BLAS's traversal (intersect_blas_inline): the nearest hit in a leaf block of the ray
-/// `r` (in the BLAS's space), shortening `tmax` to it; media leaves go to `deferred` while it has room.
-template <bool any_hit, uint32_t K>
+/// `r` (in the BLAS's space), shortening `tmax` to it; media leaves go to `deferred` while it has room. With
+/// `spheres_only`, for a BLAS whose every leaf is a sphere block (Blas::spheres_only), the leaf's kind is
+/// not read.
+template <bool any_hit, uint32_t K, bool spheres_only = false>
 struct BlasLeafTest {
     const Blas& blas;
     uint32_t inst_index;
@@ -247,6 +249,10 @@ struct BlasLeafTest {
             *hit = {t, inst_index, prims[lane], uv, static_cast<uint8_t>(face), kind};
             return true;
         };
+        if constexpr (spheres_only) {
+            const SphereBlock& block = blas.sphere_blocks[leaf.index];
+            return take(intersect_sphere_block<motion>(block, r, t_min, tmax, &t), block.prim, SurfaceKind::closed);
+        }
         switch (leaf.kind) {
             case leaf_spheres: {
                 const SphereBlock& block = blas.sphere_blocks[leaf.index];
@@ -387,10 +393,12 @@ int intersect_scene_pair(const CompiledScene& scene, const Ray& ra, Hit* ha, con
             const float length_a = media ? length(ra.direction) : 1.0f, length_b = media ? length(rb.direction) : 1.0f;
             DeferredMedia deferred_a(&ra), deferred_b(&rb);
             const Blas& blas = scene.blases[scene.instances[0].blas];
-            const BlasLeafTest<false, K> leaf_a{blas, 0, ra, length_a, 0.0f, ha, deferred_a};
-            const BlasLeafTest<false, K> leaf_b{blas, 0, rb, length_b, 0.0f, hb, deferred_b};
-            const int found =
-                traverse_wide_bvh_pair<false>(blas.bvh, ra, 0.0f, t_max_a, leaf_a, rb, 0.0f, t_max_b, leaf_b);
+            auto walk = [&]<bool spheres_only>() __attribute__((always_inline)) {
+                const BlasLeafTest<false, K, spheres_only> leaf_a{blas, 0, ra, length_a, 0.0f, ha, deferred_a};
+                const BlasLeafTest<false, K, spheres_only> leaf_b{blas, 0, rb, length_b, 0.0f, hb, deferred_b};
+                return traverse_wide_bvh_pair<false>(blas.bvh, ra, 0.0f, t_max_a, leaf_a, rb, 0.0f, t_max_b, leaf_b);
+            };
+            const int found = blas.spheres_only ? walk.template operator()<true>() : walk.template operator()<false>();
             bool found_a = (found & 1) || planes_a, found_b = (found & 2) || planes_b;
             if constexpr (media) {  // as intersect_scene's finish()
                 found_a = intersect_deferred_media<false>(deferred_a, length_a, 0.0f, t_max_a, ha, found_a);
@@ -1533,6 +1541,8 @@ private:
         blas.bvh = build_wide_bvh(bounds, kinds, [&](uint8_t kind, std::span<const uint32_t> items) {
             return make_leaf_block(blas, kind, items);
         }, simd_width, 1u << leaf_items | 1u << leaf_dense_media);
+        blas.spheres_only = !blas.sphere_blocks.empty() && blas.quad_blocks.empty() && blas.box_blocks.empty() &&
+                            blas.item_blocks.empty();
         return blas;
     }
 

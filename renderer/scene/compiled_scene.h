@@ -61,6 +61,8 @@ struct Blas {
     HugePageVector<ItemBlock> item_blocks;  ///< leaves of kind leaf_items and leaf_dense_media: indices into prims
     /// Media kept out of the BVH because they fill the group (CompiledScene::filling_media): indices into prims.
     std::vector<uint32_t> filling;
+    /// Whether every leaf of the BVH is a sphere block (BlasLeafTest's `spheres_only`).
+    bool spheres_only = false;
     /// Bytes of the BVH and its leaf blocks.
     size_t bvh_bytes() const {
         return bvh.nodes.size() * sizeof(WideNode) + sphere_blocks.size() * sizeof(SphereBlock) +
