@@ -74,7 +74,8 @@ SurfaceKind kind_of(PrimType type) {
 }
 
 /// Where the line of `ray` (in the BLAS's space) enters and leaves the boundary of the medium `prim` of
-/// `blas`, if it meets it.
+/// `blas`, if it meets it. (intersect_medium_prim makes the same choice in its own branches: through this
+/// call GCC 12 made final's renders 0.37% more instructions, 513,292,450 against 511,384,789.)
 GLINT_HOT_INLINE bool medium_interval(const Blas& blas, const Primitive& prim, const Ray& ray, float* t0, float* t1) {
     if (prim.type == PrimType::medium_sphere) return sphere_line_interval(blas.spheres[prim.index], ray, t0, t1);
     int f0, f1;
@@ -89,7 +90,12 @@ GLINT_HOT_INLINE bool intersect_medium_prim(const Blas& blas, const Primitive& p
     // (thin media are tested after them), that is most rays through thin fog.
     if (flight_surely_beyond(u, (t_max - t_min) * world_length, prim.density)) return false;
     float t0, t1;
-    if (!medium_interval(blas, prim, ray, &t0, &t1)) return false;
+    if (prim.type == PrimType::medium_sphere) {
+        if (!sphere_line_interval(blas.spheres[prim.index], ray, &t0, &t1)) return false;
+    } else {
+        int f0, f1;
+        if (!box_line_interval(blas.boxes[prim.index], ray, &t0, &t1, &f0, &f1)) return false;
+    }
     return intersect_medium(t0, t1, prim.density, u, world_length, t_min, t_max, t);
 }
 
