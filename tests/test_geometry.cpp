@@ -3,9 +3,12 @@
 #include "geometry/quad.h"
 #include "geometry/quad_block.h"
 #include "geometry/sphere.h"
+#include "geometry/sphere_block.h"
 #include "math/sampling.h"
 
 #include <bit>
+#include <cmath>
+#include <random>
 
 using namespace glint;
 using glint::test::compile_ok;
@@ -46,6 +49,62 @@ TEST(Sphere, GrazingRayAndNonUnitDirection) {
     Sphere far{Vec3(0, 0, -1e5f), Vec3(0), 0.01f};
     ASSERT_TRUE(intersect_sphere(far, make_ray(Vec3(0), Vec3(0, 0, -1)), 1e-3f, infinity, &t));
     EXPECT_NEAR(t, 1e5f - 0.01f, 0.02f);
+}
+
+TEST(Sphere, FarSmallSpheresKeepTheirDistanceAgainstADoubleReferenceAndTheBlockAgreesBitForBit) {
+    // Rays from near the origin aimed within 1.2 radii of a sphere's centre, with directions of random
+    // length, against the exact answer for the same float inputs (in double). Here the form b^2 - a c
+    // measured worst errors of 7.2 and 6.9 radii and got hit or miss wrong for 45% of the rays;
+    // sphere_line_interval's measured 0.021 and 0.014 radii, and 2 and 1 rays of 20,000 (an error any form
+    // shares: the offset of the origin from a centre 10^4 away rounds by about 10^-3).
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    struct Case {
+        float distance, radius, max_error;
+    };
+    for (Case c : {Case{1e2f, 1e-2f, 0.1f}, Case{1e4f, 1.0f, 0.1f}}) {
+        int rays = 0, hits = 0, wrong = 0;
+        double worst = 0.0;
+        for (int k = 0; k < 20000; ++k) {
+            Sphere s{Vec3(c.distance * u(rng), c.distance * u(rng), c.distance * u(rng)), Vec3(0), c.radius};
+            Vec3 o(u(rng), u(rng), u(rng));
+            Vec3 aim = s.center + 1.2f * c.radius * Vec3(u(rng), u(rng), u(rng));
+            Vec3 d = (1.0f + 0.5f * u(rng)) * normalize(aim - o);
+            Ray ray = make_ray(o, d);
+            // The exact nearest root for these float inputs.
+            double f[3] = {double(o.x) - s.center.x, double(o.y) - s.center.y, double(o.z) - s.center.z};
+            double dd[3] = {d.x, d.y, d.z}, a = 0, b = 0;
+            for (int i = 0; i < 3; ++i) a += dd[i] * dd[i], b += f[i] * dd[i];
+            double l2 = 0;
+            for (int i = 0; i < 3; ++i) l2 += (f[i] - b / a * dd[i]) * (f[i] - b / a * dd[i]);
+            double disc = a * (double(c.radius) * c.radius - l2);
+            float t = 0.0f;
+            bool hit = intersect_sphere(s, ray, 1e-3f, infinity, &t);
+            ++rays;
+            if (disc < 0.0) {
+                wrong += hit;
+                continue;
+            }
+            if (!hit) {
+                ++wrong;
+                continue;
+            }
+            ++hits;
+            double exact = (-b - std::sqrt(disc)) / a;
+            worst = std::max(worst, std::fabs(t - exact) * std::sqrt(a) / c.radius);
+            // The SIMD block finds the same distance, bit for bit, in whichever lane holds the sphere.
+            SphereBlock block = SphereBlock::make_empty();
+            int lane = k % simd_width;
+            block.set(lane, s, 42);
+            float block_t = 0.0f;
+            ASSERT_EQ(intersect_sphere_block<false>(block, ray, 1e-3f, infinity, &block_t), lane);
+            ASSERT_EQ(std::bit_cast<uint32_t>(block_t), std::bit_cast<uint32_t>(t));
+        }
+        SCOPED_TRACE(testing::Message() << "sphere of radius " << c.radius << " at " << c.distance);
+        EXPECT_GT(hits, rays / 2);
+        EXPECT_LT(worst, c.max_error);
+        EXPECT_LT(wrong, rays / 500) << "rays whose hit or miss differs from the exact answer";
+    }
 }
 
 TEST(Sphere, MovingSphereFollowsTime) {

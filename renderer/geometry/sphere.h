@@ -23,16 +23,22 @@ inline Aabb sphere_bounds(const Sphere& s, float time0, float time1) {
 }
 
 /// Both distances where the ray's line meets the sphere, t_near <= t_far (either may be negative).
-/// Uses the form of Haines et al., "Precision improvements for ray/sphere intersection" (Ray Tracing Gems
-/// ch. 7), which keeps the discriminant accurate for small spheres far from the origin.
+/// The discriminant (a quarter of the usual one) is a r^2 - |f x d|^2, f the offset of the origin from the
+/// centre: by Lagrange's identity it equals a c' - b^2 (c' = |f|^2 - r^2), without that difference's
+/// cancellation, which loses a small sphere far from the origin. It is as accurate as the form of Haines et
+/// al., "Precision improvements for ray/sphere intersection" (Ray Tracing Gems ch. 7), a (r^2 - |f - (b/a)
+/// d|^2), whose perpendicular f - (b/a) d it gives without that form's division on the way: a shorter chain
+/// of dependent operations, which is what the sphere tests of the BVH's leaves wait on. Each component of
+/// f x d errs by a few ulps of its two products, which for a ray aimed near the centre are small.
 inline bool sphere_line_interval(const Sphere& s, const Ray& ray, float* t_near, float* t_far) {
     Vec3 f = ray.origin - s.center_at(ray.time);
     Vec3 d = ray.direction;
     float a = dot(d, d);
     float b = dot(f, d);  // half of the usual b
-    float c = dot(f, f) - s.radius * s.radius;
-    Vec3 l = f - (b / a) * d;
-    float disc = a * (s.radius * s.radius - dot(l, l));
+    float rr = s.radius * s.radius;
+    float c = dot(f, f) - rr;
+    Vec3 x = cross(f, d);
+    float disc = a * rr - dot(x, x);
     if (!(disc >= 0.0f)) return false;
     float q = -(b + std::copysign(std::sqrt(disc), b));
     float t0, t1;

@@ -42,8 +42,8 @@ GLINT_HOT_INLINE int intersect_sphere_block(const SphereBlock& s, const Ray& ray
     F b = dot(f, d);
     F rr = r * r;
     F cc = dot(f, f) - rr;
-    V l = f - (b / a) * d;
-    F disc = a * (rr - dot(l, l));
+    V x = cross(f, d);
+    F disc = a * rr - dot(x, x);
     typename F::Mask real = disc >= F(0.0f);
     if (!real.any()) return -1;
     F q = -(b + copysign(sqrt(disc), b));

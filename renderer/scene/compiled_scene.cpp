@@ -569,8 +569,8 @@ int intersect_scene_bundle(const CompiledScene& scene, const Ray* rays, int coun
                     F b = dot(f, D);
                     F rr(r * r);
                     F cc = dot(f, f) - rr;
-                    V l = f - (b / a) * D;
-                    F disc = a * (rr - dot(l, l));
+                    V x = cross(f, D);
+                    F disc = a * rr - dot(x, x);
                     typename F::Mask real = disc >= F(0.0f);
                     if (!real.any()) continue;
                     F q = -(b + copysign(sqrt(disc), b));
