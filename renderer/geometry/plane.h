@@ -11,32 +11,47 @@ struct Plane {
     Vec3 normal{0.0f, 1.0f, 0.0f};
 };
 
-/// Distance in (t_min, t_max) where the ray meets the plane. As for quads, a hit is only reported when the
-/// origin lies off the plane by more than the test's rounding error, so a ray never re-hits the plane it leaves.
-inline bool intersect_plane(const Plane& plane, const Ray& ray, float t_min, float t_max, float* t) {
+/// Where the ray's line meets the plane, always written to `t`, and whether that is a hit in (t_min, t_max)
+/// (intersect_plane's answer), without a branch: a caller can take the hit in selects, since whether a
+/// scattered ray meets the floor is a coin toss. As for quads, a hit is only reported when the origin lies
+/// off the plane by more than the test's rounding error, so a ray never re-hits the plane it leaves. A zero
+/// denom needs no test of its own unless the offset is uncertain: a certain, so nonzero, num over it is an
+/// infinity, which no (t_min, t_max) holds.
+inline bool plane_candidate(const Plane& plane, const Ray& ray, float t_min, float t_max, float* t) {
     float denom = dot(plane.normal, ray.direction);
-    if (denom == 0.0f) return false;
     float num;
-    if (!plane_distance_is_certain(plane.normal, plane.point - ray.origin, &num)) return false;
+    bool certain = plane_distance_is_certain(plane.normal, plane.point - ray.origin, &num);
     float th = num / denom;
-    if (!(th > t_min && th < t_max)) return false;
     *t = th;
-    return true;
+    return certain & (th > t_min) & (th < t_max);
 }
 
-/// intersect_plane() for a plane whose normal lies along `axis` (plane_axis): the same distance bit for bit
+/// plane_candidate() for a plane whose normal lies along `axis` (plane_axis): the same distance bit for bit
 /// and the same answer for any ray without a NaN, from one coordinate. The dot products of the general test
 /// add exact zeros to the axis's product there, so each is that product (or a zero, which both tests refuse).
-inline bool intersect_axis_plane(const Plane& plane, int axis, const Ray& ray, float t_min, float t_max, float* t) {
+inline bool axis_plane_candidate(const Plane& plane, int axis, const Ray& ray, float t_min, float t_max, float* t) {
     float n = component(plane.normal, axis);
     float denom = n * component(ray.direction, axis);
     float offset = component(plane.point, axis) - component(ray.origin, axis);
     float num = n * offset;
     bool certain = std::fabs(num) > gamma_bound(4) * (std::fabs(n) * std::fabs(offset));
-    // One branch for the three tests (whether a scattered ray meets the floor is a coin toss). A zero denom
-    // needs none of its own: a certain, so nonzero, num over it is an infinity, which no (t_min, t_max) holds.
     float th = num / denom;
-    if (!(certain & (th > t_min) & (th < t_max))) return false;
+    *t = th;
+    return certain & (th > t_min) & (th < t_max);
+}
+
+/// Distance in (t_min, t_max) where the ray meets the plane (plane_candidate, with a branch).
+inline bool intersect_plane(const Plane& plane, const Ray& ray, float t_min, float t_max, float* t) {
+    float th;
+    if (!plane_candidate(plane, ray, t_min, t_max, &th)) return false;
+    *t = th;
+    return true;
+}
+
+/// intersect_plane() for a plane whose normal lies along `axis` (axis_plane_candidate, with a branch).
+inline bool intersect_axis_plane(const Plane& plane, int axis, const Ray& ray, float t_min, float t_max, float* t) {
+    float th;
+    if (!axis_plane_candidate(plane, axis, ray, t_min, t_max, &th)) return false;
     *t = th;
     return true;
 }

@@ -132,12 +132,18 @@ GLINT_HOT_INLINE bool intersect_planes(const std::vector<PlanePrim>& planes, con
     for (uint32_t i = 0; i < planes.size(); ++i) {
         float t;
         const PlanePrim& plane = planes[i];
-        if (plane.axis >= 0 ? intersect_axis_plane(plane.plane, plane.axis, ray, t_min, t_max, &t)
-                            : intersect_plane(plane.plane, ray, t_min, t_max, &t)) {
-            t_max = t;
-            *hit = {t, plane_hit, i, Vec2(0.0f), 0, SurfaceKind::planar};
-            any = true;
-        }
+        const bool take = plane.axis >= 0 ? axis_plane_candidate(plane.plane, plane.axis, ray, t_min, t_max, &t)
+                                          : plane_candidate(plane.plane, ray, t_min, t_max, &t);
+        // Taken in selects, not a branch: whether a scattered ray meets the floor is a coin toss, and the
+        // branch measured 1.06x slower on cover.
+        t_max = take ? t : t_max;
+        hit->t = take ? t : hit->t;
+        hit->instance = take ? plane_hit : hit->instance;
+        hit->prim = take ? i : hit->prim;
+        hit->uv = take ? Vec2(0.0f) : hit->uv;
+        hit->face = take ? uint8_t(0) : hit->face;
+        hit->kind = take ? SurfaceKind::planar : hit->kind;
+        any |= take;
     }
     return any;
 }
