@@ -15,8 +15,8 @@ struct Plane {
 /// (intersect_plane's answer), without a branch: a caller can take the hit in selects, since whether a
 /// scattered ray meets the floor is a coin toss. As for quads, a hit is only reported when the origin lies
 /// off the plane by more than the test's rounding error, so a ray never re-hits the plane it leaves. A zero
-/// denom needs no test of its own unless the offset is uncertain: a certain, so nonzero, num over it is an
-/// infinity, which no (t_min, t_max) holds.
+/// denom needs no test of its own: a certain, so nonzero, num over it is an infinity, which no (t_min, t_max)
+/// holds.
 inline bool plane_candidate(const Plane& plane, const Ray& ray, float t_min, float t_max, float* t) {
     float denom = dot(plane.normal, ray.direction);
     float num;

@@ -135,7 +135,7 @@ GLINT_HOT_INLINE bool intersect_planes(const std::vector<PlanePrim>& planes, con
         const bool take = plane.axis >= 0 ? axis_plane_candidate(plane.plane, plane.axis, ray, t_min, t_max, &t)
                                           : plane_candidate(plane.plane, ray, t_min, t_max, &t);
         // Taken in selects, not a branch: whether a scattered ray meets the floor is a coin toss, and the
-        // branch measured 1.06x slower on cover.
+        // branch measured 1.05x slower on cover.
         t_max = take ? t : t_max;
         hit->t = take ? t : hit->t;
         hit->instance = take ? plane_hit : hit->instance;
