@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
     app.add_option("--seed", view_seed, "Viewer: random seed (default 0)")->check(non_negative_integer);
     app.add_option("--threads", view_threads, "Viewer: render threads (default: all hardware threads)");
     app.add_option("--screenshot-dir", screenshot_dir, "Viewer: folder for F12 screenshots (default: the working directory)");
-    app.add_option("--exit-after-spp", exit_after_spp, "Viewer: render to N samples per pixel at full resolution, then exit");
+    app.add_option("--exit-after-spp", exit_after_spp, "Viewer: render to N samples per pixel at full resolution, then exit (a scripted run: each step the viewer takes is also reported on stderr, for a script to wait on)");
     std::string view_integrator = "nee", view_sampler = "random";
     app.add_option("--integrator", view_integrator, "Viewer: estimator, nee (default) or books");
     app.add_option("--sampler", view_sampler, "Viewer: random (default) or sobol");

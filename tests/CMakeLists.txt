@@ -49,16 +49,28 @@ if(GLINT_HAVE_VIEWER_DEPS)
     set_tests_properties(Viewer.MatchesRender.${scene} PROPERTIES TIMEOUT 300 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0"
                          RESOURCE_LOCK xvfb)
   endforeach()
+  # The two scripts below drive the viewer's panel step by step (tests/drive_viewer.sh) and compare its
+  # image bit for bit: a sanitizer build, 16 (ASan) to 33 (TSan) times slower, renders 4 samples per
+  # pixel, which tell as much about bit-exactness as 32 or 48.
+  if(GLINT_SANITIZE)
+    set(viewer_edit_spp_saves 4)
+    set(viewer_edit_spp_undo 4)
+  else()
+    set(viewer_edit_spp_saves 32)
+    set(viewer_edit_spp_undo 48)
+  endif()
   # A material edited in the real viewer with xdotool, saved with Ctrl+S: glint render of the file gives
   # the viewer's image.
   add_test(NAME Viewer.SavesEditsThatRenderTheSame
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/viewer_saves_edits.sh $<TARGET_FILE:glint> ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/viewer_saves_edits.sh $<TARGET_FILE:glint> ${CMAKE_CURRENT_BINARY_DIR}/tmp
+                   ${viewer_edit_spp_saves})
   set_tests_properties(Viewer.SavesEditsThatRenderTheSame PROPERTIES TIMEOUT 600 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0"
                        RESOURCE_LOCK xvfb)
   # Open a broken file, edit a material, undo: the viewer's image is the unedited scene's, bit for bit, and
   # nothing is written into its working folder.
   add_test(NAME Viewer.UndoRestoresTheExactImage
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/viewer_undo.sh $<TARGET_FILE:glint> ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/viewer_undo.sh $<TARGET_FILE:glint> ${CMAKE_CURRENT_BINARY_DIR}/tmp
+                   ${viewer_edit_spp_undo})
   set_tests_properties(Viewer.UndoRestoresTheExactImage PROPERTIES TIMEOUT 600 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0"
                        RESOURCE_LOCK xvfb)
 endif()

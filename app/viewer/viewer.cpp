@@ -22,6 +22,7 @@
 #include <backends/imgui_impl_opengl3.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -221,6 +222,7 @@ public:
                 m_rate_window_start = frame_start;
             }
 
+            if (m_options.exit_after_spp > 0) trace_frame();
             if (m_options.exit_after_spp > 0 && m_frame.job == m_job && m_frame.spp >= m_options.exit_after_spp)
                 return finish_exit_after_spp();
             // A frame limiter: under Xvfb swaps do not wait for a display, and the render threads want the CPU.
@@ -376,7 +378,84 @@ private:
         // An edit is under way while a widget is held, a camera key is down or the mouse drags the view.
         bool editing = ImGui::IsAnyItemActive() || any_key_down() || (m_left_pressed_on_image && m_left_dragging) ||
                        (ImGui::IsMouseDown(ImGuiMouseButton_Right) && !io.WantCaptureMouse);
-        m_history.observe(capture(), editing);
+        EditState before = m_history.committed();
+        if (m_history.observe(capture(), editing) && m_options.exit_after_spp > 0)
+            std::fprintf(stderr, "glint: viewer: edit step: %s\n", describe_step(before, m_history.committed()).c_str());
+    }
+
+    /// What one undo step changed, for the scripted run's trace: "material 3 metal", "camera", ...
+    static std::string describe_step(const EditState& a, const EditState& b) {
+        std::string out;
+        auto add = [&out](const std::string& part) { out += (out.empty() ? "" : ", ") + part; };
+        if (!(a.camera == b.camera)) add("camera");
+        if (a.materials && b.materials && a.materials->size() == b.materials->size()) {
+            for (size_t i = 0; i < a.materials->size(); ++i)
+                if (!((*a.materials)[i] == (*b.materials)[i]))
+                    add("material " + std::to_string(i) + " " + material_type_names[static_cast<int>((*b.materials)[i].type)]);
+        } else if (a.materials != b.materials) {
+            add("materials");
+        }
+        if (!(a.textures == b.textures || (a.textures && b.textures && *a.textures == *b.textures))) add("textures");
+        if (!(a.densities == b.densities || (a.densities && b.densities && *a.densities == *b.densities))) add("media");
+        if (!(a.settings == b.settings) || a.spp_target != b.spp_target || a.adaptive != b.adaptive ||
+            a.noise_target != b.noise_target)
+            add("render settings");
+        return out;
+    }
+
+    /// A scripted run (--exit-after-spp) reports on stderr, after each frame, what a script driving the
+    /// window with synthetic input would otherwise have to guess with sleeps: the window ready for input,
+    /// each change of the status line, the panel and any popup list shown or gone, and (update_history)
+    /// each edit step. A script waits for the effect of one action before it sends the next: input events
+    /// that arrive within one frame reach ImGui 1.86 as one (the last position with the click), so on a
+    /// slow machine (a sanitizer build) a click sent too soon lands where the next one was aimed. Shown
+    /// means drawn in two frames: ImGui lays out a window or popup unseen in its first.
+    void trace_frame() {
+        auto say = [](const std::string& what) { std::fprintf(stderr, "glint: viewer: %s\n", what.c_str()); };
+        if (++m_trace.frames == 3) say("ready");
+        // The input this frame saw, whenever it differs from the last frame's: "input: pointer 357,378
+        // buttons [0] keys [341 83]" (ImGui's mouse buttons, GLFW's key codes). A script that sends one
+        // press, one release or one move at a time and waits for the state it expects gets each into a
+        // frame of its own, as a person's hand would: ImGui 1.86 misses a key pressed and released within
+        // one frame, and takes two clicks in one frame for one, at the second's place.
+        const ImGuiIO& io = ImGui::GetIO();
+        TraceInput now;
+        now.pos = {io.MousePos.x, io.MousePos.y};
+        std::copy(std::begin(io.MouseDown), std::end(io.MouseDown), now.mouse.begin());
+        std::copy(std::begin(io.KeysDown), std::end(io.KeysDown), now.keys.begin());
+        if (!(now == m_trace.input)) {
+            std::string line = "input: pointer " + std::to_string(static_cast<long>(std::lround(now.pos[0]))) + "," +
+                               std::to_string(static_cast<long>(std::lround(now.pos[1]))) + " buttons [";
+            auto list = [&line](const auto& down) {
+                bool first = true;
+                for (size_t i = 0; i < down.size(); ++i) {
+                    if (!down[i]) continue;
+                    if (!first) line += ' ';
+                    line += std::to_string(i);
+                    first = false;
+                }
+                line += "]";
+            };
+            list(now.mouse);
+            line += " keys [";
+            list(now.keys);
+            if (io.MousePos.x > -1e30f) say(line);  // not before the pointer is in the window
+        }
+        m_trace.input = now;
+        if (m_trace.frames >= 3 && m_status != m_trace.status) {
+            m_trace.status = m_status;
+            if (!m_status.empty()) say("status: " + m_status);
+        }
+        auto edge = [&](bool open, int& frames, bool& shown, const char* on, const char* off) {
+            frames = open ? frames + 1 : 0;
+            if (frames == 2 && !shown) say(on);
+            if (frames >= 2) shown = true;
+            if (!open && shown) say(off), shown = false;
+        };
+        edge(m_show_panel, m_trace.panel_frames, m_trace.panel_shown, "panel shown", "panel hidden");
+        edge(ImGui::IsPopupOpen("", ImGuiPopupFlags_AnyPopupId | ImGuiPopupFlags_AnyPopupLevel), m_trace.popup_frames,
+             m_trace.popup_shown, "popup shown", "popup gone");
+        std::fflush(stderr);
     }
 
     bool pressed(int key) const { return std::find(m_pressed_keys.begin(), m_pressed_keys.end(), key) != m_pressed_keys.end(); }
@@ -810,9 +889,9 @@ private:
             }
             ImGui::EndCombo();
         }
-        ImGui::InputText("##path", &m_path_input);
+        bool enter = ImGui::InputText("##path", &m_path_input, ImGuiInputTextFlags_EnterReturnsTrue);
         ImGui::SameLine();
-        if (ImGui::Button("Open JSON")) open_scene(m_path_input);
+        if (ImGui::Button("Open JSON") || enter) open_scene(m_path_input);
         ImGui::InputText("##save", &m_save_path);
         ImGui::SameLine();
         if (ImGui::Button(m_dirty ? "Save scene* (Ctrl+S)" : "Save scene (Ctrl+S)")) save_scene();
@@ -1291,6 +1370,18 @@ private:
     std::string m_shown_worker_error;
     std::vector<int> m_chord_keys;  ///< keys pressed with Ctrl and not yet released
     bool m_scene_shown = false;
+    struct TraceInput {
+        std::array<float, 2> pos{};
+        std::array<bool, 5> mouse{};
+        std::array<bool, 512> keys{};
+        bool operator==(const TraceInput&) const = default;
+    };
+    struct {
+        TraceInput input;
+        int frames = 0, panel_frames = 0, popup_frames = 0;
+        bool panel_shown = false, popup_shown = false;
+        std::string status;
+    } m_trace;  ///< what trace_frame reported last
 };
 
 }  // namespace
