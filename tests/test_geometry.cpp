@@ -175,8 +175,8 @@ TEST(Plane, AxisTestGivesTheGeneralTestsAnswerAndDistanceBitForBit) {
                     if (style == 4) d[(axis + 1) % 3] = -0.0f;
                     Ray ray = make_ray(o, d);
                     float t_general = -1.0f, t_axis = -2.0f;
-                    bool general = intersect_plane(p, ray, 0.0f, infinity, &t_general);
-                    bool by_axis = intersect_axis_plane(p, axis, ray, 0.0f, infinity, &t_axis);
+                    bool general = plane_candidate(p, ray, 0.0f, infinity, &t_general);
+                    bool by_axis = axis_plane_candidate(p, axis, ray, 0.0f, infinity, &t_axis);
                     ASSERT_EQ(general, by_axis) << "axis " << axis << " ray " << i;
                     if (general) {
                         ASSERT_EQ(std::bit_cast<uint32_t>(t_general), std::bit_cast<uint32_t>(t_axis));

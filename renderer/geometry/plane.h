@@ -48,14 +48,6 @@ inline bool intersect_plane(const Plane& plane, const Ray& ray, float t_min, flo
     return true;
 }
 
-/// intersect_plane() for a plane whose normal lies along `axis` (axis_plane_candidate, with a branch).
-inline bool intersect_axis_plane(const Plane& plane, int axis, const Ray& ray, float t_min, float t_max, float* t) {
-    float th;
-    if (!axis_plane_candidate(plane, axis, ray, t_min, t_max, &th)) return false;
-    *t = th;
-    return true;
-}
-
 /// The axis a plane's normal lies along (0, 1 or 2), or -1 when it is not axis-aligned.
 inline int plane_axis(const Plane& plane) {
     const Vec3& n = plane.normal;

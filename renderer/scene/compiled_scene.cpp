@@ -513,7 +513,7 @@ int intersect_scene_bundle(const CompiledScene& scene, const Ray* rays, int coun
     int plane_best = 0, sphere_best = 0, written_best = 0;
     alignas(64) uint32_t prim[W], plane_index[W];
     F T(infinity);
-    // The planes first, as intersect_planes(): an axis-aligned one in lanes, with intersect_axis_plane's
+    // The planes first, as intersect_planes(): an axis-aligned one in lanes, with axis_plane_candidate's
     // arithmetic.
     for (uint32_t p = 0; p < scene.planes.size(); ++p) {
         const PlanePrim& plane = scene.planes[p];
