@@ -8,7 +8,7 @@
 # list, an edit, a save) named by the viewer's trace.
 #
 #   viewer_start LOG COMMAND...   start the viewer in the background (its output to LOG), wait until ready
-#   await PATTERN WHAT            wait for a line matching PATTERN (grep -E) logged since the last action began
+#   await PATTERN WHAT            wait for a line matching PATTERN (an ERE) logged since the last action began
 #   click X Y | key CHORD | type_text TEXT
 #
 # A step that does not come within GLINT_STEP_TIMEOUT seconds (default 300) fails with the log.
@@ -33,10 +33,14 @@ await() {
   since=$found
 }
 
-# wait_line PATTERN WHAT FROM: waits for a line after line FROM of the log to match; sets found to its number.
+# wait_line PATTERN WHAT FROM: waits for a line after line FROM of the log to match PATTERN (an extended
+# regular expression); sets found to its line number.
 wait_line() {
   local deadline=$((SECONDS + step_timeout))
-  until found=$(tail -n +"$(($3 + 1))" "$log" | grep -En -m 1 -- "$1" | cut -d: -f1) && [[ -n $found ]]; do
+  # awk reads the file itself: a pipe into a grep that stops at its first match could end the writer
+  # with SIGPIPE, and under pipefail a match would read as a failure.
+  until found=$(PATTERN=$1 awk -v from="$3" 'NR > from && $0 ~ ENVIRON["PATTERN"] { print NR; exit }' "$log") &&
+    [[ -n $found ]]; do
     if ! kill -0 "$pid" 2> /dev/null; then
       echo "drive_viewer: the viewer ended while the script waited for: $2"
       cat "$log"
@@ -49,7 +53,6 @@ wait_line() {
     fi
     sleep 0.02
   done
-  found=$(($3 + found))
 }
 
 # Each action starts a new span of the log for await: its effect may show while it is still under way
