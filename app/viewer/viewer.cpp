@@ -31,6 +31,8 @@
 #include <array>
 #include <deque>
 #include <map>
+#include <memory>
+#include <optional>
 #include <thread>
 
 namespace glint::viewer {
@@ -49,6 +51,12 @@ std::string local_timestamp() {
     return buf;
 }
 
+/// Whether two shared tables hold the same values: the same table, or equal contents.
+template <class T>
+bool same_table(const std::shared_ptr<const T>& a, const std::shared_ptr<const T>& b) {
+    return a == b || (a && b && *a == *b);
+}
+
 /// Everything an edit in the viewer can change, as undo and redo keep it. The tables are shared between
 /// states while unchanged, so a camera step costs a few hundred bytes even for the cover scene's 488
 /// materials (its full tables are about 50 KB).
@@ -62,9 +70,8 @@ struct EditState {
     bool adaptive = false;
     float noise_target = 0.02f;
     bool operator==(const EditState& o) const {
-        auto same = [](const auto& a, const auto& b) { return a == b || (a && b && *a == *b); };
-        return camera == o.camera && same(materials, o.materials) && same(textures, o.textures) &&
-               same(densities, o.densities) && settings == o.settings && spp_target == o.spp_target &&
+        return camera == o.camera && same_table(materials, o.materials) && same_table(textures, o.textures) &&
+               same_table(densities, o.densities) && settings == o.settings && spp_target == o.spp_target &&
                adaptive == o.adaptive && noise_target == o.noise_target;
     }
 };
@@ -378,9 +385,11 @@ private:
         // An edit is under way while a widget is held, a camera key is down or the mouse drags the view.
         bool editing = ImGui::IsAnyItemActive() || any_key_down() || (m_left_pressed_on_image && m_left_dragging) ||
                        (ImGui::IsMouseDown(ImGuiMouseButton_Right) && !io.WantCaptureMouse);
-        EditState before = m_history.committed();
-        if (m_history.observe(capture(), editing) && m_options.exit_after_spp > 0)
-            std::fprintf(stderr, "glint: viewer: edit step: %s\n", describe_step(before, m_history.committed()).c_str());
+        // Only a scripted run describes its steps, so only it keeps a copy of the state before.
+        std::optional<EditState> before;
+        if (m_options.exit_after_spp > 0) before = m_history.committed();
+        if (m_history.observe(capture(), editing) && before)
+            std::fprintf(stderr, "glint: viewer: edit step: %s\n", describe_step(*before, m_history.committed()).c_str());
     }
 
     /// What one undo step changed, for the scripted run's trace: "material 3 metal", "camera", ...
@@ -395,8 +404,8 @@ private:
         } else if (a.materials != b.materials) {
             add("materials");
         }
-        if (!(a.textures == b.textures || (a.textures && b.textures && *a.textures == *b.textures))) add("textures");
-        if (!(a.densities == b.densities || (a.densities && b.densities && *a.densities == *b.densities))) add("media");
+        if (!same_table(a.textures, b.textures)) add("textures");
+        if (!same_table(a.densities, b.densities)) add("media");
         if (!(a.settings == b.settings) || a.spp_target != b.spp_target || a.adaptive != b.adaptive ||
             a.noise_target != b.noise_target)
             add("render settings");
