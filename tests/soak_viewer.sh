@@ -34,7 +34,13 @@ alive() { kill -0 "$pid" 2> /dev/null; }
 # so that one image of that size is held at every measurement).
 open_cover() { xdotool mousemove 700 300 click 1; sleep 0.2; xdotool key Escape shift+r; sleep 0.2; xdotool key Home; sleep 2.5; xdotool key b; sleep 1; }
 # The median of five readings a second apart: one reading can catch a pass's or a screenshot's passing buffer.
-measure() { for _ in 1 2 3 4 5; do rss; sleep 1; done | sort -n | sed -n 3p; }
+# Each measurement also keeps the process's memory map (smaps.LABEL), for a failure to say which mapping grew.
+measure() { cp "/proc/$pid/smaps" "smaps.$1"; for _ in 1 2 3 4 5; do rss; sleep 1; done | sort -n | sed -n 3p; }
+# The mappings whose resident size grew most from smaps.$1 to smaps.$2 (kB, address range, file or [anon]).
+grown() {
+  awk 'FNR == 1 {file++} /^[0-9a-f]+-[0-9a-f]+ / {m = $1 " " ($6 == "" ? "[anon]" : $6)} /^Rss:/ {rss[file, m] = $2; seen[m] = 1}
+       END {for (m in seen) if (rss[2, m] - rss[1, m] != 0) print rss[2, m] - rss[1, m], "kB", m}' "smaps.$1" "smaps.$2" | sort -rn | head -8
+}
 warm_up() {
   for k in "${keys[@]}"; do xdotool key "$k"; sleep 0.3; done
   xdotool key F1; sleep 0.5; xdotool key F1 b c; sleep 1; xdotool key F12; sleep 1; xdotool key c F2; sleep 0.5; xdotool key F2
@@ -53,12 +59,12 @@ while :; do
   (( now - start >= seconds )) && break
   alive || { echo "soak: the viewer died after $((now - start)) s, $actions actions"; tail -5 viewer.log; exit 1; }
   if (( baseline == 0 && now - start >= warmup )); then
-    warm_up; open_cover; baseline=$(measure); baseline_at=$(( $(date +%s) - start ))
+    warm_up; open_cover; baseline=$(measure warm-up); baseline_at=$(( $(date +%s) - start ))
     echo "soak: after warm-up (${baseline_at} s: every key, the help, the split view, a screenshot and every scene once) resident ${baseline} kB on cover"
     rearm
   fi
   if (( baseline > 0 && halfway == 0 && now - start >= (baseline_at + seconds) / 2 )); then
-    open_cover; halfway=$(measure); echo "soak: halfway ($(( $(date +%s) - start )) s, $actions actions) resident ${halfway} kB on cover"
+    open_cover; halfway=$(measure halfway); echo "soak: halfway ($(( $(date +%s) - start )) s, $actions actions) resident ${halfway} kB on cover"
     rearm
   fi
   x=$((RANDOM % 960)) y=$((RANDOM % 600))
@@ -86,7 +92,7 @@ while :; do
 done
 alive || { echo "soak: the viewer died at the end"; exit 1; }
 open_cover
-rss_end=$(measure)
+rss_end=$(measure end)
 summary=$(grep -E '^(Rss|Anonymous|Pss_File)' "/proc/$pid/smaps_rollup" | tr -s ' ' | paste -sd ' ')
 kill "$pid"; wait "$pid" 2> /dev/null || true
 echo "soak: ${seconds} s, ${actions} actions (${switches} scene switches), 0 crashes, ${stalls} stalls; resident ${rss_start} kB at start, ${baseline} kB after warm-up, ${halfway} kB halfway, ${rss_end} kB at the end (cover each time)"
@@ -94,7 +100,9 @@ echo "soak: ${seconds} s, ${actions} actions (${switches} scene switches), 0 cra
 (( baseline > 0 && halfway > 0 )) || { echo "soak: too short for a warm-up and a halfway measurement"; exit 1; }
 reference=$(( halfway > baseline ? halfway : baseline ))
 if (( rss_end * 100 > reference * 105 )); then
-  echo "soak: resident size grew by more than 5% from ${reference} kB (at the end: $summary)"; tail -20 viewer.log; exit 1
+  echo "soak: resident size grew by more than 5% from ${reference} kB (at the end: $summary)"
+  echo "soak: the mappings that grew most since the warm-up:"; grown warm-up end || true
+  tail -20 viewer.log; exit 1
 fi
 echo "soak: passed"
 INNER
