@@ -341,7 +341,7 @@ bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, fl
     float world_length = (K & kernel_feature::media) ? length(ray.direction) : 1.0f;
     DeferredMedia deferred(&ray);
     // Media met on the way, tested once the surfaces have shortened t_max.
-    auto finish = [&](bool found) {
+    auto finish = [&](bool found) __attribute__((always_inline)) {
         if constexpr ((K & kernel_feature::media) != 0) {
             found = intersect_deferred_media<any_hit>(deferred, world_length, t_min, t_max, hit, found);
             found = intersect_filling_media<any_hit>(scene, ray, world_length, t_min, t_max, hit, found);
