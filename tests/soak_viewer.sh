@@ -36,9 +36,11 @@ open_cover() { xdotool mousemove 700 300 click 1; sleep 0.2; xdotool key Escape 
 # The median of five readings a second apart: one reading can catch a pass's or a screenshot's passing buffer.
 # Each measurement also keeps the process's memory map (smaps.LABEL), for a failure to say which mapping grew.
 measure() { cp "/proc/$pid/smaps" "smaps.$1"; for _ in 1 2 3 4 5; do rss; sleep 1; done | sort -n | sed -n 3p; }
-# The mappings whose resident size grew most from smaps.$1 to smaps.$2 (kB, address range, file or [anon]).
+# The mappings whose resident size grew most from smaps.$1 to smaps.$2 (kB, start address, file or [anon]).
+# A mapping is known by where it starts: the heap and an anonymous mapping keep their start as they grow.
 grown() {
-  awk 'FNR == 1 {file++} /^[0-9a-f]+-[0-9a-f]+ / {m = $1 " " ($6 == "" ? "[anon]" : $6)} /^Rss:/ {rss[file, m] = $2; seen[m] = 1}
+  awk 'FNR == 1 {file++} /^[0-9a-f]+-[0-9a-f]+ / {m = substr($1, 1, index($1, "-") - 1) " " ($6 == "" ? "[anon]" : $6)}
+       /^Rss:/ {rss[file, m] = $2; seen[m] = 1}
        END {for (m in seen) if (rss[2, m] - rss[1, m] != 0) print rss[2, m] - rss[1, m], "kB", m}' "smaps.$1" "smaps.$2" | sort -rn | head -8
 }
 warm_up() {
@@ -99,9 +101,10 @@ echo "soak: ${seconds} s, ${actions} actions (${switches} scene switches), 0 cra
 (( stalls == 0 )) || { echo "soak: the UI stalled"; exit 1; }
 (( baseline > 0 && halfway > 0 )) || { echo "soak: too short for a warm-up and a halfway measurement"; exit 1; }
 reference=$(( halfway > baseline ? halfway : baseline ))
+reference_label=$( (( halfway > baseline )) && echo halfway || echo warm-up )
 if (( rss_end * 100 > reference * 105 )); then
   echo "soak: resident size grew by more than 5% from ${reference} kB (at the end: $summary)"
-  echo "soak: the mappings that grew most since the warm-up:"; grown warm-up end || true
+  echo "soak: the mappings that grew most since the ${reference_label} measurement:"; grown "$reference_label" end || true
   tail -20 viewer.log; exit 1
 fi
 echo "soak: passed"

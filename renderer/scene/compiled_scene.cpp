@@ -26,8 +26,8 @@ std::string with_thousands(uint64_t n) {
 /// the ray's key and the primitive's identity, so the test is a pure function of its inputs and two media
 /// along one ray draw independent flights.
 /// -ln(1 - u) >= u, so a free flight cannot end within `length` (world units) when u is at least
-/// length * density: that answer needs no logarithm. The margin of 2^-20 is far above the rounding of the logarithm
-/// and the divisions, so the early answer is always the one the full test gives.
+/// length * density: that answer needs no logarithm. The margin of 2^-20 is far above the rounding of the
+/// logarithm and the divisions, so the early answer is always the one the full test gives.
 inline bool flight_surely_beyond(float u, float length, float density) { return u >= length * density * (1.0f + 0x1p-20f); }
 
 /// A medium's identity: its primitive and the instance it is met in.
