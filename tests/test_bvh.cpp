@@ -887,3 +887,95 @@ TEST(Media, DenseAndThinMediaFindTheBruteForceHitsBitForBit) {
     }
     EXPECT_GT(medium_hits, 500);
 }
+
+// A ray that starts inside an isolated medium (a static one that nothing but a few spheres of its group
+// comes near: final's subsurface in its glass ball) tests it and those spheres first, and skips the BVH
+// when their nearest hit lies before the medium's exit. Told where it starts or not, a query finds the same
+// hit bit for bit, the brute force's too; a medium something else reaches into is not isolated.
+TEST(Media, AQueryFromInsideAnIsolatedMediumFindsWhatItFindsUntold) {
+    Scene s = random_scene(12, 1, false, true);
+    // random_scene's objects lie within 23 of the origin; these media lie beyond it.
+    uint32_t fog = add_isotropic(s, Color(0.8f)), glass = add_dielectric(s, 1.5f), white = add_lambertian(s, Color(0.7f));
+    std::vector<Object>& objects = s.groups[0].objects;
+    objects.push_back({SphereShape{DVec3(40, 0, 0), 3.0f, std::nullopt}, glass});  // the ball's glass
+    objects.push_back({SphereShape{DVec3(40, 0, 0), 3.0f, std::nullopt}, fog, 0.6f});  // and what it holds
+    objects.push_back({SphereShape{DVec3(41, 0.5, 0), 0.7f, std::nullopt}, white});  // a pebble inside
+    objects.push_back({BoxShape{DVec3(40, 10, -2), DVec3(44, 14, 2)}, fog, 1.0f});  // a thin box of smoke
+    objects.push_back({SphereShape{DVec3(40, -10, 0), 2.0f, std::nullopt}, fog, 1.0f});  // a ball of smoke ...
+    objects.push_back({BoxShape{DVec3(41.5, -10, -0.5), DVec3(43, -9, 0.5)}, white});  // ... a box reaches into
+    objects.push_back({SphereShape{DVec3(0, 0, 0), 200.0f, std::nullopt}, fog, 0.001f});  // fog around it all
+    CompiledScene c = compile_ok(s);
+    ASSERT_EQ(c.instances.size(), 2u);  // a transformed instance: the TLAS's walk
+    const Blas& blas = c.blases[c.instances[0].blas];
+    auto prim_at = [&](PrimType type, Vec3 centre) {
+        for (uint32_t p = 0; p < blas.prims.size(); ++p) {
+            const Primitive& prim = blas.prims[p];
+            if (prim.type != type) continue;
+            Vec3 at = type == PrimType::medium_box ? blas.boxes[prim.index].centroid() : blas.spheres[prim.index].center;
+            if (length(at - centre) < 1e-3f) return p;
+        }
+        ADD_FAILURE() << "no such primitive";
+        return 0u;
+    };
+    const uint32_t ball = prim_at(PrimType::medium_sphere, Vec3(40, 0, 0)), smoke = prim_at(PrimType::medium_box, Vec3(42, 12, 0));
+    const uint32_t crossed = prim_at(PrimType::medium_sphere, Vec3(40, -10, 0));
+    ASSERT_EQ(c.isolated_media.size(), 2u);
+    const IsolatedMedium* in_ball = c.isolated_medium({0, ball});
+    ASSERT_NE(in_ball, nullptr);
+    EXPECT_EQ(in_ball->count, 2u);  // the glass and the pebble
+    ASSERT_NE(c.isolated_medium({0, smoke}), nullptr);
+    EXPECT_EQ(c.isolated_medium({0, smoke})->count, 0u);
+    EXPECT_EQ(c.isolated_medium({0, crossed}), nullptr);  // the box reaches into it
+    EXPECT_EQ(c.filling_media.size(), 1u);
+    Rng rng(12, 13);
+    int medium_hits = 0, surface_hits = 0;
+    for (int i = 0; i < 6000; ++i) {
+        const int which = i % 3;
+        const uint32_t prim = which == 0 ? ball : which == 1 ? smoke : crossed;
+        const Vec3 centre = which == 0 ? Vec3(40, 0, 0) : which == 1 ? Vec3(42, 12, 0) : Vec3(40, -10, 0);
+        Ray r;
+        r.origin = centre + (which == 1 ? random_vec(rng, -1.99f, 1.99f) : random_vec(rng, -1.15f, 1.15f));
+        r.direction = (0.5f + rng.next_float()) * sample_uniform_sphere(Vec2(rng.next_float(), rng.next_float()));
+        r.key = rng.next_u32();
+        for (int k = 0; k < 2; ++k) {
+            Hit told, untold, brute;
+            bool ht, hu;
+            if (k == 0) {
+                ht = c.intersect_kernel<kernel_feature::media | kernel_feature::transforms>(r, 0.0f, infinity, &told, {0, prim});
+                hu = c.intersect_kernel<kernel_feature::media | kernel_feature::transforms>(r, 0.0f, infinity, &untold);
+            } else {
+                ht = c.intersect_kernel<kernel_feature::all>(r, 0.0f, infinity, &told, {0, prim});
+                hu = c.intersect_kernel<kernel_feature::all>(r, 0.0f, infinity, &untold);
+            }
+            ASSERT_EQ(ht, hu) << "ray " << i;
+            ASSERT_EQ(ht, c.intersect_brute_force(r, 0.0f, infinity, &brute)) << "ray " << i;
+            if (!ht) continue;
+            ASSERT_EQ(std::memcmp(&told.t, &untold.t, sizeof(float)), 0) << "ray " << i;
+            ASSERT_EQ(std::memcmp(&told.t, &brute.t, sizeof(float)), 0) << "ray " << i;
+            ASSERT_EQ(told.instance, untold.instance) << "ray " << i;
+            ASSERT_EQ(told.prim, untold.prim) << "ray " << i;
+            ASSERT_EQ(told.prim, brute.prim) << "ray " << i;
+            ASSERT_EQ(told.kind, untold.kind) << "ray " << i;
+            medium_hits += told.kind == SurfaceKind::medium;
+            surface_hits += told.kind != SurfaceKind::medium;
+        }
+    }
+    EXPECT_GT(medium_hits, 4000);  // flights end inside mostly,
+    EXPECT_GT(surface_hits, 1000);  // and rays reach the glass, the pebble and the box: not vacuous
+}
+
+// Final's subsurface is isolated: only its glass ball comes near it.
+TEST(Media, FinalsSubsurfaceIsAnIsolatedMedium) {
+    CompiledScene c = compile_ok(*make_builtin_scene("final"));
+    ASSERT_EQ(c.isolated_media.size(), 1u);
+    const IsolatedMedium& m = c.isolated_media[0];
+    ASSERT_EQ(m.count, 1u);
+    const Blas& blas = c.blases[c.instances[m.instance].blas];
+    const Primitive& medium = blas.prims[m.prim];
+    const Primitive& ball = blas.prims[c.isolated_neighbours[m.first]];
+    ASSERT_EQ(medium.type, PrimType::medium_sphere);
+    ASSERT_EQ(ball.type, PrimType::sphere);
+    EXPECT_EQ(blas.spheres[medium.index].center, blas.spheres[ball.index].center);
+    EXPECT_EQ(blas.spheres[medium.index].radius, blas.spheres[ball.index].radius);
+    EXPECT_EQ(c.materials[ball.material].type, MaterialType::dielectric);
+}

@@ -26,6 +26,24 @@ inline void next_ray_key(PathSampler& sampler, Ray& ray) {
         sampler.skip_key();
 }
 
+/// intersect(ray, &hit), telling it the medium the ray starts in where it takes that (KernelIntersect).
+template <class Intersect>
+GLINT_HOT_INLINE bool query_hit(Intersect&& intersect, const Ray& ray, Hit* hit, StartMedium start) {
+    if constexpr (requires { intersect(ray, hit, start); })
+        return intersect(ray, hit, start);
+    else
+        return intersect(ray, hit);
+}
+
+/// The medium a ray leaving `hit` starts in: the hit's own where it is a medium's (a scattering event), in
+/// kernels with media.
+template <uint32_t K>
+GLINT_HOT_INLINE StartMedium start_medium_after(const Hit& hit) {
+    if constexpr ((K & kernel_feature::media) != 0)
+        if (hit.kind == SurfaceKind::medium) return {hit.instance, hit.prim};
+    return {};
+}
+
 /// Counts rays that hit the primitive they just left where that can only be a self-intersection: on its
 /// outer side for closed surfaces, at all for planar ones (PathStats::self_hits).
 struct SelfHitTracker {
@@ -87,11 +105,12 @@ struct BooksPath {
     bool done = false;
     Hit hit;
     SelfHitTracker self_hits;
+    StartMedium start;  ///< the medium `ray` starts in, if any
 
     template <class Intersect>
     GLINT_HOT_INLINE bool trace(const CompiledScene& scene, Intersect&& intersect, PathSampler& sampler) {
         begin_segment(sampler);
-        return end_segment(scene, intersect(ray, &hit));
+        return end_segment(scene, query_hit(intersect, ray, &hit, start));
     }
     /// trace() in two halves, for a caller that finds the hit itself (trace_stream_room): before the
     /// intersection, and after it with whether `hit` holds one.
@@ -173,6 +192,7 @@ struct BooksPath {
     GLINT_HOT_INLINE void leave(const CompiledScene& scene, Vec3 n, bool front_face, Vec3 direction, Vec3 origin,
                                 int max_depth) {
         self_hits.on_leave(hit, scene.surface_kind(hit), n, front_face, direction);
+        start = start_medium_after<K>(hit);
         ray.origin = origin;
         ray.direction = direction;
         if (++depth >= max_depth) done = true;
@@ -221,6 +241,7 @@ struct NeePath {
     int roulette_after = 3;
     Hit hit;
     SelfHitTracker self_hits;
+    StartMedium start;  ///< the medium `ray` starts in, if any
     uint64_t rays = 0;
     // The last vertex: whether its scattering was sampled with a density (else the emission found next
     // takes full weight), that density for the direction taken, and where it was.
@@ -231,7 +252,7 @@ struct NeePath {
     template <class Intersect>
     GLINT_HOT_INLINE bool trace(const CompiledScene& scene, Intersect&& intersect, PathSampler& sampler) {
         begin_segment(sampler);
-        return end_segment(scene, intersect(ray, &hit));
+        return end_segment(scene, query_hit(intersect, ray, &hit, start));
     }
     /// trace() in two halves, as BooksPath's.
     GLINT_HOT_INLINE void begin_segment(PathSampler& sampler) {
@@ -358,6 +379,7 @@ struct NeePath {
             }
         }
         self_hits.on_leave(hit, scene.surface_kind(hit), sp, s.direction);
+        start = start_medium_after<K>(hit);
         ray.origin = offset_ray_origin(sp.p, sp.p_error, sp.n, s.direction);
         ray.direction = s.direction;
         if (++depth >= max_depth) done = true;
@@ -462,11 +484,11 @@ void trace_stream_of(const CompiledScene& scene, Intersect&& intersect, const Sa
         // Both paths a segment at a time while both go on, then the longer alone.
         while (!path[0].done && !path[1].done) {
             bool hit0, hit1;
-            if constexpr (requires { intersect.pair(path[0].ray, &path[0].hit, path[1].ray, &path[1].hit); }) {
+            if constexpr (requires { intersect.pair(path[0].ray, &path[0].hit, path[1].ray, &path[1].hit, path[0].start, path[1].start); }) {
                 // Both segments' hits in one query that interleaves their traversals.
                 path[0].begin_segment(sampler[0]);
                 path[1].begin_segment(sampler[1]);
-                const int found = intersect.pair(path[0].ray, &path[0].hit, path[1].ray, &path[1].hit);
+                const int found = intersect.pair(path[0].ray, &path[0].hit, path[1].ray, &path[1].hit, path[0].start, path[1].start);
                 hit0 = path[0].end_segment(scene, (found & 1) != 0);
                 hit1 = path[1].end_segment(scene, (found & 2) != 0);
             } else {

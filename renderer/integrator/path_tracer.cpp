@@ -14,8 +14,12 @@ namespace {
 template <uint32_t K>
 struct KernelIntersect {
     const CompiledScene& scene;
-    bool operator()(const Ray& r, Hit* hit) const { return scene.intersect_kernel<K>(r, 0.0f, infinity, hit); }
-    int pair(const Ray& a, Hit* hit_a, const Ray& b, Hit* hit_b) const { return scene.intersect_pair_kernel<K>(a, hit_a, b, hit_b); }
+    bool operator()(const Ray& r, Hit* hit, StartMedium start = {}) const {
+        return scene.intersect_kernel<K>(r, 0.0f, infinity, hit, start);
+    }
+    int pair(const Ray& a, Hit* hit_a, const Ray& b, Hit* hit_b, StartMedium start_a = {}, StartMedium start_b = {}) const {
+        return scene.intersect_pair_kernel<K>(a, hit_a, b, hit_b, start_a, start_b);
+    }
     bool bundle_ready() const { return scene.bundle_ready_kernel<K>(); }
     int bundle(const Ray* rays, int count, Hit* hits) const { return scene.intersect_bundle_kernel<K>(rays, count, hits); }
 };
@@ -29,8 +33,7 @@ struct BvhKernel {
         (K & kernel_feature::transforms) != 0 && (K & (kernel_feature::media | kernel_feature::motion)) == 0;
     static Color trace(const CompiledScene& scene, Ray ray, int max_depth, PathSampler& sampler, PathStats* stats) {
         return trace_path_with<K>(
-            scene, [&](const Ray& r, Hit* hit) { return scene.intersect_kernel<K>(r, 0.0f, infinity, hit); }, ray,
-            max_depth, sampler, stats);
+            scene, KernelIntersect<K>{scene}, ray, max_depth, sampler, stats);
     }
     static void trace_stream(const CompiledScene& scene, const SampleStream& stream, int64_t begin, int64_t end, int max_depth,
                              PathStats* stats, Color* out) {
@@ -49,8 +52,7 @@ struct BvhKernel {
     }
     static Color trace_nee(const CompiledScene& scene, Ray ray, int max_depth, PathSampler& sampler, PathStats* stats) {
         return trace_path_nee_with<K>(
-            scene, [&](const Ray& r, Hit* hit) { return scene.intersect_kernel<K>(r, 0.0f, infinity, hit); }, ray,
-            max_depth, sampler, stats);
+            scene, KernelIntersect<K>{scene}, ray, max_depth, sampler, stats);
     }
 };
 constexpr auto path_kernels = path_kernel_table<BvhKernel>();

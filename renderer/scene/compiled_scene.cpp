@@ -179,10 +179,13 @@ struct DeferredMedia {
         if (kept != world) kept = new (copies[count]) Ray(r);  // carried into an instance's space: gone after its walk
         entries[count++] = {&blas, instance, block, kept};
     }
+    /// Whether the query tested medium `prim` of `instance` already (its StartMedium), so that it skips it.
+    GLINT_HOT_INLINE bool tested(uint32_t instance, uint32_t prim) const { return instance == start.instance && prim == start.prim; }
     Entry entries[capacity];
     alignas(Ray) unsigned char copies[capacity][sizeof(Ray)];
     int count = 0;
     const Ray* world;
+    StartMedium start;  ///< the medium the query tested first, if any
 };
 static_assert(std::is_trivially_copyable_v<Ray> && std::is_trivially_destructible_v<Ray>);
 
@@ -282,6 +285,8 @@ struct BlasLeafTest {
             }
             default: {  // media: only scenes with them have such leaves
                 if constexpr ((K & kernel_feature::media) == 0) return false;
+                // Media leaves hold one medium each; the query's start medium was tested first.
+                if (deferred.tested(inst_index, blas.item_blocks[leaf.index].item[0])) return false;
                 if (leaf.kind == leaf_items && deferred.count < DeferredMedia::capacity) {
                     deferred.add(blas, inst_index, leaf.index, r);
                     return false;
@@ -332,8 +337,51 @@ GLINT_HOT_INLINE auto with_object_ray(const CompiledScene& scene, const Instance
     return test(blas, object_ray, WideRay(object_ray));
 }
 
+/// A closest-hit query's start medium (StartMedium, an isolated one), tested before its BVH: a hit there
+/// shortens t_max to one step past its distance, as a dense medium met in the traversal does, so that a
+/// surface at exactly that distance still wins, and so does a filling medium tested after it. `deferred`
+/// keeps it, so that the traversal skips it. The ray is carried into the medium's instance as
+/// with_object_ray() carries it.
+template <uint32_t K>
+GLINT_HOT_INLINE bool intersect_start_medium(const CompiledScene& scene, StartMedium start, const Ray& ray, float world_length,
+                                             float t_min, float& t_max, Hit* hit, DeferredMedia& deferred) {
+    if constexpr ((K & kernel_feature::media) == 0) return false;
+    if (!start.any()) return false;
+    deferred.start = start;
+    const InstancePrim& inst = scene.instances[start.instance];
+    const Blas& blas = scene.blases[inst.blas];
+    const Ray r = (K & kernel_feature::transforms) == 0 || inst.identity ? ray : to_object(inst, ray);
+    float t;
+    if (!intersect_medium_prim(blas, blas.prims[start.prim], medium_u(r, medium_identity(start.instance, start.prim)), r,
+                               world_length, t_min, t_max, &t))
+        return false;
+    *hit = {t, start.instance, start.prim, Vec2(0.0f), 0, SurfaceKind::medium};
+    t_max = std::bit_cast<float>(std::bit_cast<uint32_t>(t) + 1u);  // t > t_min >= 0: the next float
+    return true;
+}
+
+/// The shortcut out of an isolated medium (IsolatedMedium) for a query whose ray starts inside it: its spheres
+/// tested as the BVH's leaves test them, after the medium itself (intersect_start_medium). Returns whether the
+/// nearest hit so far lies before the medium's exit, so that nothing else can be nearer: the query then
+/// skips its BVH. Else it goes on from what it found.
+GLINT_HOT_INLINE bool leave_isolated_medium(const CompiledScene& scene, const IsolatedMedium& medium, const Ray& ray, float t_min,
+                                            float& t_max, Hit* hit, bool& any) {
+    const Blas& blas = scene.blases[scene.instances[medium.instance].blas];
+    float t0, t1;
+    if (!medium_interval(blas, blas.prims[medium.prim], ray, &t0, &t1) || !(t0 <= t_min)) return false;
+    for (uint32_t k = 0; k < medium.count; ++k) {
+        const uint32_t prim_index = scene.isolated_neighbours[medium.first + k];
+        float t;
+        if (!intersect_sphere(blas.spheres[blas.prims[prim_index].index], ray, t_min, t_max, &t)) continue;
+        t_max = t;
+        *hit = {t, medium.instance, prim_index, Vec2(0.0f), 0, SurfaceKind::closed};
+        any = true;
+    }
+    return t_max <= t1;
+}
+
 template <bool any_hit, uint32_t K>
-bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, float t_max, Hit* hit) {
+bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, float t_max, Hit* hit, StartMedium start = {}) {
     // Unbounded planes first: a plane hit shortens t_max before the BVH is entered.
     bool any = intersect_planes(scene.planes, ray, t_min, t_max, hit);
     if (any_hit && any) return true;
@@ -348,6 +396,14 @@ bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, fl
         }
         return found;
     };
+    // A ray that starts inside an isolated medium: that medium and its spheres first, and where their
+    // nearest hit lies before the medium's exit, nothing else.
+    if constexpr (!any_hit && (K & kernel_feature::media) != 0)
+        if (start.any())
+            if (const IsolatedMedium* medium = scene.isolated_medium(start)) {
+                any |= intersect_start_medium<K>(scene, start, ray, world_length, t_min, t_max, hit, deferred);
+                if (leave_isolated_medium(scene, *medium, ray, t_min, t_max, hit, any)) return finish(any);
+            }
     // A scene of one group placed once, untransformed (no instances at all), has nothing for a TLAS to
     // choose: its BLAS is the whole scene, and its own root box culls as well as the TLAS's would. (A scene
     // with transformed instances never is one.)
@@ -397,7 +453,8 @@ bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, fl
 /// (traverse_wide_bvh_pair) in a scene of one untransformed group, else one after the other: each finds
 /// what it finds alone. Returns whether each found a hit, in bits 0 and 1.
 template <uint32_t K>
-int intersect_scene_pair(const CompiledScene& scene, const Ray& ra, Hit* ha, const Ray& rb, Hit* hb) {
+int intersect_scene_pair(const CompiledScene& scene, const Ray& ra, Hit* ha, const Ray& rb, Hit* hb, StartMedium start_a = {},
+                         StartMedium start_b = {}) {
     if constexpr ((K & kernel_feature::transforms) == 0)
         if (scene.instances.size() == 1) {
             constexpr bool media = (K & kernel_feature::media) != 0;
@@ -422,8 +479,8 @@ int intersect_scene_pair(const CompiledScene& scene, const Ray& ra, Hit* ha, con
             }
             return int(found_a) | int(found_b) << 1;
         }
-    const bool found_a = intersect_scene<false, K>(scene, ra, 0.0f, infinity, ha);
-    return int(found_a) | int(intersect_scene<false, K>(scene, rb, 0.0f, infinity, hb)) << 1;
+    const bool found_a = intersect_scene<false, K>(scene, ra, 0.0f, infinity, ha, start_a);
+    return int(found_a) | int(intersect_scene<false, K>(scene, rb, 0.0f, infinity, hb, start_b)) << 1;
 }
 
 /// Whether intersect_scene_bundle<K> can trace the scene's rays as bundles: a scene of one untransformed
@@ -720,13 +777,14 @@ bool CompiledScene::intersect(const Ray& ray, float t_min, float t_max, Hit* hit
 }
 
 template <uint32_t K>
-bool CompiledScene::intersect_kernel(const Ray& ray, float t_min, float t_max, Hit* hit) const {
-    return intersect_scene<false, K>(*this, ray, t_min, t_max, hit);
+bool CompiledScene::intersect_kernel(const Ray& ray, float t_min, float t_max, Hit* hit, StartMedium start) const {
+    return intersect_scene<false, K>(*this, ray, t_min, t_max, hit, start);
 }
 
 template <uint32_t K>
-int CompiledScene::intersect_pair_kernel(const Ray& a, Hit* hit_a, const Ray& b, Hit* hit_b) const {
-    return intersect_scene_pair<K>(*this, a, hit_a, b, hit_b);
+int CompiledScene::intersect_pair_kernel(const Ray& a, Hit* hit_a, const Ray& b, Hit* hit_b, StartMedium start_a,
+                                         StartMedium start_b) const {
+    return intersect_scene_pair<K>(*this, a, hit_a, b, hit_b, start_a, start_b);
 }
 
 template <uint32_t K>
@@ -750,8 +808,8 @@ float CompiledScene::transmittance(const Ray& ray, float t_max) const {
 
 // One kernel per subset of kernel_feature bits (kernel_feature::count of them), for select_path_kernel().
 #define GLINT_INTERSECT_KERNEL(K)                                                              \
-    template bool CompiledScene::intersect_kernel<K>(const Ray&, float, float, Hit*) const;    \
-    template int CompiledScene::intersect_pair_kernel<K>(const Ray&, Hit*, const Ray&, Hit*) const; \
+    template bool CompiledScene::intersect_kernel<K>(const Ray&, float, float, Hit*, StartMedium) const;    \
+    template int CompiledScene::intersect_pair_kernel<K>(const Ray&, Hit*, const Ray&, Hit*, StartMedium, StartMedium) const; \
     template bool CompiledScene::bundle_ready_kernel<K>() const;                                   \
     template int CompiledScene::intersect_bundle_kernel<K>(const Ray*, int, Hit*) const;           \
     template float CompiledScene::transmittance_kernel<K>(const Ray&, float) const;           \
@@ -1130,12 +1188,79 @@ public:
             return static_cast<uint32_t>(m_out.tlas_blocks.size() - 1);
         }, tlas_leaf_items);
         collect_oriented_boxes();
+        find_isolated_media(instance_bounds);
         m_out.features.planes = !m_out.planes.empty();
         m_out.refresh_material_features();
         return std::move(m_out);
     }
 
 private:
+    /// CompiledScene::isolated_media: every medium of an identity instance, static and not filling, whose
+    /// region padded by a thousandth of its size meets no primitive's bounds (over the shutter) but those of
+    /// a few spheres of its own instance. `instance_bounds` are the TLAS's (world space, filling media left
+    /// out). At most max_isolated media are kept, so that compiling stays linear in the primitives.
+    void find_isolated_media(const std::vector<Aabb>& instance_bounds) {
+        constexpr size_t max_isolated = 8, max_neighbours = 4;
+        for (uint32_t i = 0; i < m_out.instances.size(); ++i) {
+            if (!m_out.instances[i].identity) continue;
+            const Blas& blas = m_out.blases[m_out.instances[i].blas];
+            auto filling = [](const Blas& b, uint32_t p) { return std::find(b.filling.begin(), b.filling.end(), p) != b.filling.end(); };
+            for (uint32_t p = 0; p < blas.prims.size() && m_out.isolated_media.size() < max_isolated; ++p) {
+                const Primitive& prim = blas.prims[p];
+                if ((prim.type != PrimType::medium_sphere && prim.type != PrimType::medium_box) || filling(blas, p)) continue;
+                const bool sphere = prim.type == PrimType::medium_sphere;
+                if (sphere && blas.spheres[prim.index].motion != Vec3(0.0f)) continue;
+                const Aabb region = primitive_bounds(blas, prim, m_time0, m_time1);
+                const float pad = 1e-3f * (max_component(region.extent()) +
+                                           max_component(glm::max(glm::abs(region.lower), glm::abs(region.upper))));
+                // Whether a primitive with bounds `b` may reach into the padded region.
+                auto meets = [&](const Aabb& b) {
+                    if (b.empty()) return false;
+                    if (!sphere) return !(b.lower.x > region.upper.x + pad || b.upper.x < region.lower.x - pad ||
+                                          b.lower.y > region.upper.y + pad || b.upper.y < region.lower.y - pad ||
+                                          b.lower.z > region.upper.z + pad || b.upper.z < region.lower.z - pad);
+                    const Sphere& s = blas.spheres[prim.index];
+                    Vec3 nearest = glm::clamp(s.center, b.lower, b.upper);
+                    float reach = std::fabs(s.radius) + pad;
+                    return length_squared(nearest - s.center) <= reach * reach;
+                };
+                std::vector<uint32_t> neighbours;
+                bool isolated = true;
+                for (uint32_t j = 0; j < m_out.instances.size() && isolated; ++j) {
+                    if (!meets(instance_bounds[j])) continue;
+                    if (j != i) {
+                        // Another group: isolated only if none of its primitives comes near, which for a
+                        // transformed one its bounds already fail to show.
+                        const Blas& other = m_out.blases[m_out.instances[j].blas];
+                        isolated = m_out.instances[j].identity;
+                        for (uint32_t q = 0; q < other.prims.size() && isolated; ++q)
+                            isolated = filling(other, q) || !meets(primitive_bounds(other, other.prims[q], m_time0, m_time1));
+                        continue;
+                    }
+                    for (uint32_t q = 0; q < blas.prims.size(); ++q) {
+                        if (q == p || filling(blas, q) || !meets(primitive_bounds(blas, blas.prims[q], m_time0, m_time1))) continue;
+                        if (blas.prims[q].type != PrimType::sphere || neighbours.size() == max_neighbours) {
+                            isolated = false;
+                            break;
+                        }
+                        neighbours.push_back(q);
+                    }
+                }
+                // Two spheres alike would tie at every distance, which the BVH's order breaks: not listed.
+                for (size_t a = 0; a < neighbours.size() && isolated; ++a)
+                    for (size_t b = a + 1; b < neighbours.size() && isolated; ++b) {
+                        const Sphere& sa = blas.spheres[blas.prims[neighbours[a]].index];
+                        const Sphere& sb = blas.spheres[blas.prims[neighbours[b]].index];
+                        isolated = !(sa.center == sb.center && sa.motion == sb.motion && sa.radius == sb.radius);
+                    }
+                if (!isolated) continue;
+                m_out.isolated_media.push_back({i, p, static_cast<uint32_t>(m_out.isolated_neighbours.size()),
+                                                static_cast<uint32_t>(neighbours.size())});
+                m_out.isolated_neighbours.insert(m_out.isolated_neighbours.end(), neighbours.begin(), neighbours.end());
+            }
+        }
+    }
+
     /// CompiledScene::oriented_boxes, when the instances allow it.
     void collect_oriented_boxes() {
         const auto& instances = m_out.instances;

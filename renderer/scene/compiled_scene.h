@@ -78,6 +78,17 @@ struct InstancePrim {
     bool identity = true;
 };
 
+/// A medium that a ray scattered inside it can leave without the BVH: a static one of an identity instance
+/// whose region (its sphere or box), padded by a thousandth of its size, meets no primitive but the spheres
+/// listed with it (CompiledScene::isolated_neighbours, of the same instance: final's glass ball around its
+/// subsurface), filling media aside. A ray that starts inside it meets anything else only past its exit,
+/// so a query whose nearest hit among the medium and those spheres lies before that exit is done
+/// (intersect_scene's shortcut, for rays with a StartMedium).
+struct IsolatedMedium {
+    uint32_t instance = 0, prim = 0;
+    uint32_t first = 0, count = 0;  ///< its spheres in CompiledScene::isolated_neighbours
+};
+
 /// A medium of an identity instance whose bounds hold every other primitive of its group (final's fog):
 /// nearly every ray that enters the group's box meets it, and the BVH would make its box the group's. It is
 /// left out of the BLAS's BVH, so that the group's box, and the TLAS's, are those of the surfaces, and every
@@ -146,6 +157,17 @@ inline constexpr uint32_t plane_hit = ~0u;
 /// An instance index no hit has: "no primitive".
 inline constexpr uint32_t no_hit_instance = ~0u - 1;
 
+/// The medium a ray starts in, when it leaves a scattering event inside one: that medium hit's instance and
+/// primitive (a surface's or the camera's ray starts in none: no_hit_instance). Where it is an isolated
+/// medium (IsolatedMedium), a closest-hit query tests it first, and not again where the traversal meets it
+/// (a medium's test decides the same whenever it is made: see intersect_medium), then its spheres, and
+/// skips the BVH when their nearest hit lies before the medium's exit.
+struct StartMedium {
+    uint32_t instance = no_hit_instance;
+    uint32_t prim = 0;
+    bool any() const { return instance != no_hit_instance; }
+};
+
 /// Which object of the description a hit belongs to, and in which placement of its group.
 struct ObjectRef {
     uint32_t group = 0;
@@ -180,6 +202,14 @@ public:
     bool packet_ready() const { return packet_quad_count >= 0; }
     std::vector<PlanePrim> planes;
     std::vector<FillingMedium> filling_media;
+    std::vector<IsolatedMedium> isolated_media;
+    std::vector<uint32_t> isolated_neighbours;  ///< prim indices, a run per IsolatedMedium
+    /// The isolated medium `start` names, or null.
+    const IsolatedMedium* isolated_medium(StartMedium start) const {
+        for (const IsolatedMedium& m : isolated_media)
+            if (m.instance == start.instance && m.prim == start.prim) return &m;
+        return nullptr;
+    }
     std::vector<Texture> textures;
     std::vector<Image> images;
     std::vector<PerlinTable> perlin_tables;
@@ -200,13 +230,16 @@ public:
     bool intersect(const Ray& ray, float t_min, float t_max, Hit* hit) const;
     /// intersect() compiled for the kernel_feature bits K; exact for any scene whose kernel_mask() is within
     /// K (instantiated for every K below kernel_feature::count). intersect() is the generic one.
+    /// `start`: the medium the ray starts in, if any (StartMedium); the same hit with it as without.
     template <uint32_t K>
-    bool intersect_kernel(const Ray& ray, float t_min, float t_max, Hit* hit) const;
+    bool intersect_kernel(const Ray& ray, float t_min, float t_max, Hit* hit, StartMedium start = {}) const;
     /// intersect_kernel<K>(r, 0, infinity, &hit) for two rays at once, their traversals interleaved so that
     /// the core overlaps them: each finds the same hit as alone. Returns whether each found one, in bits 0
     /// and 1.
     template <uint32_t K>
-    int intersect_pair_kernel(const Ray& a, Hit* hit_a, const Ray& b, Hit* hit_b) const;
+    /// (The walk of two rays in a scene of one group leaves the start media aside.)
+    int intersect_pair_kernel(const Ray& a, Hit* hit_a, const Ray& b, Hit* hit_b, StartMedium start_a = {},
+                              StartMedium start_b = {}) const;
     /// Whether intersect_bundle_kernel<K> traces its rays as one bundle in this scene: one untransformed group
     /// of more than a leaf, and K without motion or media. Else it traces them two at a time.
     template <uint32_t K>
