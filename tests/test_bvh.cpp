@@ -922,9 +922,11 @@ TEST(Media, AQueryFromInsideAnIsolatedMediumFindsWhatItFindsUntold) {
     ASSERT_EQ(c.isolated_media.size(), 2u);
     const IsolatedMedium* in_ball = c.isolated_medium({0, ball});
     ASSERT_NE(in_ball, nullptr);
-    EXPECT_EQ(in_ball->count, 2u);  // the glass and the pebble
+    EXPECT_NE(in_ball->shell, IsolatedMedium::no_shell);  // the glass,
+    EXPECT_EQ(in_ball->count, 1u);  // and the pebble
     ASSERT_NE(c.isolated_medium({0, smoke}), nullptr);
     EXPECT_EQ(c.isolated_medium({0, smoke})->count, 0u);
+    EXPECT_EQ(c.isolated_medium({0, smoke})->shell, IsolatedMedium::no_shell);
     EXPECT_EQ(c.isolated_medium({0, crossed}), nullptr);  // the box reaches into it
     EXPECT_EQ(c.filling_media.size(), 1u);
     Rng rng(12, 13);
@@ -969,10 +971,11 @@ TEST(Media, FinalsSubsurfaceIsAnIsolatedMedium) {
     CompiledScene c = compile_ok(*make_builtin_scene("final"));
     ASSERT_EQ(c.isolated_media.size(), 1u);
     const IsolatedMedium& m = c.isolated_media[0];
-    ASSERT_EQ(m.count, 1u);
+    ASSERT_EQ(m.count, 0u);
+    ASSERT_NE(m.shell, IsolatedMedium::no_shell);
     const Blas& blas = c.blases[c.instances[m.instance].blas];
     const Primitive& medium = blas.prims[m.prim];
-    const Primitive& ball = blas.prims[c.isolated_neighbours[m.first]];
+    const Primitive& ball = blas.prims[m.shell];
     ASSERT_EQ(medium.type, PrimType::medium_sphere);
     ASSERT_EQ(ball.type, PrimType::sphere);
     EXPECT_EQ(blas.spheres[medium.index].center, blas.spheres[ball.index].center);

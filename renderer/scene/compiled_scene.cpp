@@ -337,47 +337,43 @@ GLINT_HOT_INLINE auto with_object_ray(const CompiledScene& scene, const Instance
     return test(blas, object_ray, WideRay(object_ray));
 }
 
-/// A closest-hit query's start medium (StartMedium, an isolated one), tested before its BVH: a hit there
-/// shortens t_max to one step past its distance, as a dense medium met in the traversal does, so that a
-/// surface at exactly that distance still wins, and so does a filling medium tested after it. `deferred`
-/// keeps it, so that the traversal skips it. The ray is carried into the medium's instance as
-/// with_object_ray() carries it.
-template <uint32_t K>
-GLINT_HOT_INLINE bool intersect_start_medium(const CompiledScene& scene, StartMedium start, const Ray& ray, float world_length,
-                                             float t_min, float& t_max, Hit* hit, DeferredMedia& deferred) {
-    if constexpr ((K & kernel_feature::media) == 0) return false;
-    if (!start.any()) return false;
-    deferred.start = start;
-    const InstancePrim& inst = scene.instances[start.instance];
-    const Blas& blas = scene.blases[inst.blas];
-    const Ray r = (K & kernel_feature::transforms) == 0 || inst.identity ? ray : to_object(inst, ray);
-    float t;
-    if (!intersect_medium_prim(blas, blas.prims[start.prim], medium_u(r, medium_identity(start.instance, start.prim)), r,
-                               world_length, t_min, t_max, &t))
-        return false;
-    *hit = {t, start.instance, start.prim, Vec2(0.0f), 0, SurfaceKind::medium};
-    t_max = std::bit_cast<float>(std::bit_cast<uint32_t>(t) + 1u);  // t > t_min >= 0: the next float
-    return true;
-}
-
-/// The shortcut out of an isolated medium (IsolatedMedium) for a query whose ray starts inside it: its spheres
-/// tested as the BVH's leaves test them, after the medium itself (intersect_start_medium). Returns whether the
-/// nearest hit so far lies before the medium's exit, so that nothing else can be nearer: the query then
-/// skips its BVH. Else it goes on from what it found.
-GLINT_HOT_INLINE bool leave_isolated_medium(const CompiledScene& scene, const IsolatedMedium& medium, const Ray& ray, float t_min,
-                                            float& t_max, Hit* hit, bool& any) {
+/// The shortcut out of an isolated medium (IsolatedMedium) for a closest-hit query whose ray starts in it
+/// (StartMedium), before the query's BVH. The medium first: a hit there shortens t_max to one step past its
+/// distance, as a dense medium met in the traversal does, so that a surface at exactly that distance still
+/// wins, and so does a filling medium tested after it; `deferred` keeps it, so that the traversal skips it.
+/// (Its test is intersect_medium_prim's without the early answer, which is always the full test's.) Then
+/// its spheres as the BVH's leaves test them, its shell from the medium's own roots (sphere_line_interval of
+/// the same sphere). Returns whether the ray starts inside the medium and the nearest hit so far lies
+/// before its exit, so that nothing else can be nearer: the query then skips its BVH. Else it goes on from
+/// what it found.
+GLINT_HOT_INLINE bool leave_isolated_medium(const CompiledScene& scene, const IsolatedMedium& medium, const Ray& ray,
+                                            float world_length, float t_min, float& t_max, Hit* hit, bool& any,
+                                            DeferredMedia& deferred) {
+    deferred.start = {medium.instance, medium.prim};
     const Blas& blas = scene.blases[scene.instances[medium.instance].blas];
-    float t0, t1;
-    if (!medium_interval(blas, blas.prims[medium.prim], ray, &t0, &t1) || !(t0 <= t_min)) return false;
-    for (uint32_t k = 0; k < medium.count; ++k) {
-        const uint32_t prim_index = scene.isolated_neighbours[medium.first + k];
-        float t;
-        if (!intersect_sphere(blas.spheres[blas.prims[prim_index].index], ray, t_min, t_max, &t)) continue;
-        t_max = t;
-        *hit = {t, medium.instance, prim_index, Vec2(0.0f), 0, SurfaceKind::closed};
+    const Primitive& prim = blas.prims[medium.prim];
+    float t0, t1, t;
+    if (!medium_interval(blas, prim, ray, &t0, &t1)) return false;  // the medium's test finds nothing either
+    if (intersect_medium(t0, t1, prim.density, medium_u(ray, medium_identity(medium.instance, medium.prim)), world_length,
+                         t_min, t_max, &t)) {
+        *hit = {t, medium.instance, medium.prim, Vec2(0.0f), 0, SurfaceKind::medium};
+        t_max = std::bit_cast<float>(std::bit_cast<uint32_t>(t) + 1u);  // t > t_min >= 0: the next float
         any = true;
     }
-    return t_max <= t1;
+    auto take = [&](uint32_t prim_index, float t_hit) {
+        t_max = t_hit;
+        *hit = {t_hit, medium.instance, prim_index, Vec2(0.0f), 0, SurfaceKind::closed};
+        any = true;
+    };
+    if (medium.shell != IsolatedMedium::no_shell) {  // intersect_sphere() on the same roots
+        if (t0 > t_min && t0 < t_max) take(medium.shell, t0);
+        else if (t1 > t_min && t1 < t_max) take(medium.shell, t1);
+    }
+    for (uint32_t k = 0; k < medium.count; ++k) {
+        const uint32_t prim_index = scene.isolated_neighbours[medium.first + k];
+        if (intersect_sphere(blas.spheres[blas.prims[prim_index].index], ray, t_min, t_max, &t)) take(prim_index, t);
+    }
+    return t0 <= t_min && t_max <= t1;
 }
 
 template <bool any_hit, uint32_t K>
@@ -401,8 +397,7 @@ bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, fl
     if constexpr (!any_hit && (K & kernel_feature::media) != 0)
         if (start.any())
             if (const IsolatedMedium* medium = scene.isolated_medium(start)) {
-                any |= intersect_start_medium<K>(scene, start, ray, world_length, t_min, t_max, hit, deferred);
-                if (leave_isolated_medium(scene, *medium, ray, t_min, t_max, hit, any)) return finish(any);
+                if (leave_isolated_medium(scene, *medium, ray, world_length, t_min, t_max, hit, any, deferred)) return finish(any);
             }
     // A scene of one group placed once, untransformed (no instances at all), has nothing for a TLAS to
     // choose: its BLAS is the whole scene, and its own root box culls as well as the TLAS's would. (A scene
@@ -1254,8 +1249,19 @@ private:
                         isolated = !(sa.center == sb.center && sa.motion == sb.motion && sa.radius == sb.radius);
                     }
                 if (!isolated) continue;
+                // A sphere of the medium's own shape (its glass) is met where the medium's roots say.
+                uint32_t shell = IsolatedMedium::no_shell;
+                for (size_t k = 0; k < neighbours.size() && sphere; ++k) {
+                    const Sphere& a = blas.spheres[blas.prims[neighbours[k]].index];
+                    const Sphere& m = blas.spheres[prim.index];
+                    if (a.center == m.center && a.motion == m.motion && a.radius == m.radius) {
+                        shell = neighbours[k];
+                        neighbours.erase(neighbours.begin() + static_cast<std::ptrdiff_t>(k));
+                        break;
+                    }
+                }
                 m_out.isolated_media.push_back({i, p, static_cast<uint32_t>(m_out.isolated_neighbours.size()),
-                                                static_cast<uint32_t>(neighbours.size())});
+                                                static_cast<uint32_t>(neighbours.size()), shell});
                 m_out.isolated_neighbours.insert(m_out.isolated_neighbours.end(), neighbours.begin(), neighbours.end());
             }
         }
