@@ -930,7 +930,7 @@ TEST(Media, AQueryFromInsideAnIsolatedMediumFindsWhatItFindsUntold) {
     EXPECT_EQ(c.isolated_medium({0, crossed}), nullptr);  // the box reaches into it
     EXPECT_EQ(c.filling_media.size(), 1u);
     Rng rng(12, 13);
-    int medium_hits = 0, surface_hits = 0;
+    int medium_hits = 0, surface_hits = 0, attenuated = 0, blocked = 0;
     for (int i = 0; i < 6000; ++i) {
         const int which = i % 3;
         const uint32_t prim = which == 0 ? ball : which == 1 ? smoke : crossed;
@@ -961,9 +961,20 @@ TEST(Media, AQueryFromInsideAnIsolatedMediumFindsWhatItFindsUntold) {
             medium_hits += told.kind == SurfaceKind::medium;
             surface_hits += told.kind != SurfaceKind::medium;
         }
+        // A shadow ray from there: the same transmittance told or untold, bit for bit.
+        for (float t_max : {0.3f + 2.0f * rng.next_float(), 6.0f * rng.next_float(), 50.0f}) {
+            constexpr uint32_t K = kernel_feature::media | kernel_feature::transforms;
+            const float told = c.transmittance_kernel<K>(r, t_max, {0, prim}), untold = c.transmittance_kernel<K>(r, t_max);
+            ASSERT_EQ(std::memcmp(&told, &untold, sizeof(float)), 0) << "ray " << i << " t_max " << t_max;
+            ASSERT_EQ(c.transmittance_kernel<kernel_feature::all>(r, t_max, {0, prim}), untold) << "ray " << i;
+            attenuated += told > 0.0f && told < 0.999f;
+            blocked += told == 0.0f;
+        }
     }
     EXPECT_GT(medium_hits, 4000);  // flights end inside mostly,
     EXPECT_GT(surface_hits, 1000);  // and rays reach the glass, the pebble and the box: not vacuous
+    EXPECT_GT(attenuated, 3000);
+    EXPECT_GT(blocked, 3000);
 }
 
 // Final's subsurface is isolated: only its glass ball comes near it.

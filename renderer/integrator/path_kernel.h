@@ -342,7 +342,7 @@ struct NeePath {
                         float weight = power_heuristic(ls.pdf, scatter_pdf(material, sp, ls.wi));
                         *shadow_out = {shadow, shadow_t_max, throughput * f * le * (weight / ls.pdf), true};
                     } else {
-                        float transmittance = scene.transmittance_kernel<K>(shadow, shadow_t_max);
+                        float transmittance = scene.transmittance_kernel<K>(shadow, shadow_t_max, start_medium_after<K>(hit));
                         if (transmittance > 0.0f) {
                             float weight = power_heuristic(ls.pdf, scatter_pdf(material, sp, ls.wi));
                             radiance += throughput * f * le * (transmittance * weight / ls.pdf);

@@ -726,15 +726,44 @@ bool shadow_blas(const Blas& blas, const Ray& r, float world_length, float t_max
     return traverse_wide_bvh<true>(blas.bvh, r, 0.0f, tm, test_leaf);
 }
 
+/// A shadow ray's shortcut out of an isolated medium it starts in (IsolatedMedium, as leave_isolated_medium):
+/// 0 when the medium's shell or another of its spheres blocks it; else, when it starts inside the medium and
+/// ends before its exit, the medium's optical depth along it in `optical_depth` (nothing else lies along it
+/// then, and the query's sum starts at 0) and 1; else -1, for the whole query.
+GLINT_HOT_INLINE int shadow_from_isolated_medium(const CompiledScene& scene, const IsolatedMedium& medium, const Ray& ray,
+                                                 float world_length, float t_max, float* optical_depth) {
+    const Blas& blas = scene.blases[scene.instances[medium.instance].blas];
+    const Primitive& prim = blas.prims[medium.prim];
+    float t0, t1, t;
+    for (uint32_t k = 0; k < medium.count; ++k)
+        if (intersect_sphere(blas.spheres[blas.prims[scene.isolated_neighbours[medium.first + k]].index], ray, 0.0f, t_max, &t))
+            return 0;
+    if (!medium_interval(blas, prim, ray, &t0, &t1)) return -1;
+    // The shell's test on the medium's roots, as intersect_sphere() (the any-hit walk's sphere test) makes it.
+    if (medium.shell != IsolatedMedium::no_shell && ((t0 > 0.0f && t0 < t_max) || (t1 > 0.0f && t1 < t_max))) return 0;
+    if (!(t0 <= 0.0f && t_max <= t1)) return -1;
+    *optical_depth = medium_optical_depth(blas, prim, ray, world_length, t_max);
+    return 1;
+}
+
 template <uint32_t K>
-float scene_transmittance(const CompiledScene& scene, const Ray& ray, float t_max) {
+float scene_transmittance(const CompiledScene& scene, const Ray& ray, float t_max, StartMedium start = {}) {
     Hit plane;
     float plane_t = t_max;
     if (intersect_planes(scene.planes, ray, 0.0f, plane_t, &plane)) return 0.0f;
     float world_length = (K & kernel_feature::media) ? length(ray.direction) : 1.0f;
     float optical_depth = 0.0f;
-    bool blocked;
-    if ((K & kernel_feature::transforms) == 0 && scene.instances.size() == 1) {
+    bool blocked = false;
+    int shortcut = -1;
+    if constexpr ((K & kernel_feature::media) != 0)
+        if (start.any())
+            if (const IsolatedMedium* medium = scene.isolated_medium(start)) {
+                shortcut = shadow_from_isolated_medium(scene, *medium, ray, world_length, t_max, &optical_depth);
+                if (shortcut == 0) return 0.0f;
+            }
+    if (shortcut == 1) {
+        // Only the filling media are left.
+    } else if ((K & kernel_feature::transforms) == 0 && scene.instances.size() == 1) {
         blocked = shadow_blas<K>(scene.blases[scene.instances[0].blas], ray, world_length, t_max, optical_depth);
     } else if ((K & kernel_feature::transforms) != 0 && scene.oriented_boxes.count > 0) {  // as in intersect_scene
         float t;
@@ -793,8 +822,8 @@ int CompiledScene::intersect_bundle_kernel(const Ray* rays, int count, Hit* hits
 }
 
 template <uint32_t K>
-float CompiledScene::transmittance_kernel(const Ray& ray, float t_max) const {
-    return scene_transmittance<K>(*this, ray, t_max);
+float CompiledScene::transmittance_kernel(const Ray& ray, float t_max, StartMedium start) const {
+    return scene_transmittance<K>(*this, ray, t_max, start);
 }
 
 float CompiledScene::transmittance(const Ray& ray, float t_max) const {
@@ -807,7 +836,7 @@ float CompiledScene::transmittance(const Ray& ray, float t_max) const {
     template int CompiledScene::intersect_pair_kernel<K>(const Ray&, Hit*, const Ray&, Hit*, StartMedium, StartMedium) const; \
     template bool CompiledScene::bundle_ready_kernel<K>() const;                                   \
     template int CompiledScene::intersect_bundle_kernel<K>(const Ray*, int, Hit*) const;           \
-    template float CompiledScene::transmittance_kernel<K>(const Ray&, float) const;           \
+    template float CompiledScene::transmittance_kernel<K>(const Ray&, float, StartMedium) const; \
     template ShadingPoint CompiledScene::shading_point_kernel<K>(const Ray&, const Hit&, uint32_t*) const;
 GLINT_INTERSECT_KERNEL(0) GLINT_INTERSECT_KERNEL(1) GLINT_INTERSECT_KERNEL(2) GLINT_INTERSECT_KERNEL(3) GLINT_INTERSECT_KERNEL(4) GLINT_INTERSECT_KERNEL(5) GLINT_INTERSECT_KERNEL(6) GLINT_INTERSECT_KERNEL(7)
 GLINT_INTERSECT_KERNEL(8) GLINT_INTERSECT_KERNEL(9) GLINT_INTERSECT_KERNEL(10) GLINT_INTERSECT_KERNEL(11) GLINT_INTERSECT_KERNEL(12) GLINT_INTERSECT_KERNEL(13) GLINT_INTERSECT_KERNEL(14) GLINT_INTERSECT_KERNEL(15)

@@ -295,7 +295,7 @@ public:
     float transmittance(const Ray& ray, float t_max) const;
     /// transmittance() compiled for the kernel_feature bits K (instantiated for every K).
     template <uint32_t K>
-    float transmittance_kernel(const Ray& ray, float t_max) const;
+    float transmittance_kernel(const Ray& ray, float t_max, StartMedium start = {}) const;
     /// The nearest hit in (t_min, t_max) among the unbounded planes, which shortens t_max; for backends
     /// that hold only the bounded primitives.
     bool intersect_planes(const Ray& ray, float t_min, float& t_max, Hit* hit) const;
