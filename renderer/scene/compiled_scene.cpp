@@ -1222,16 +1222,19 @@ private:
     /// CompiledScene::isolated_media: every medium of an identity instance, static and not filling, whose
     /// region padded by a thousandth of its size meets no primitive's bounds (over the shutter) but those of
     /// a few spheres of its own instance. `instance_bounds` are the TLAS's (world space, filling media left
-    /// out). At most max_isolated media are kept, so that compiling stays linear in the primitives.
+    /// out). The first max_candidates media are examined, each against every primitive, so that compiling
+    /// stays linear in the primitives.
     void find_isolated_media(const std::vector<Aabb>& instance_bounds) {
-        constexpr size_t max_isolated = 8, max_neighbours = 4;
+        constexpr size_t max_candidates = 8, max_neighbours = 4;
+        size_t candidates = 0;
         for (uint32_t i = 0; i < m_out.instances.size(); ++i) {
             if (!m_out.instances[i].identity) continue;
             const Blas& blas = m_out.blases[m_out.instances[i].blas];
             auto filling = [](const Blas& b, uint32_t p) { return std::find(b.filling.begin(), b.filling.end(), p) != b.filling.end(); };
-            for (uint32_t p = 0; p < blas.prims.size() && m_out.isolated_media.size() < max_isolated; ++p) {
+            for (uint32_t p = 0; p < blas.prims.size() && candidates < max_candidates; ++p) {
                 const Primitive& prim = blas.prims[p];
                 if ((prim.type != PrimType::medium_sphere && prim.type != PrimType::medium_box) || filling(blas, p)) continue;
+                ++candidates;
                 const bool sphere = prim.type == PrimType::medium_sphere;
                 if (sphere && blas.spheres[prim.index].motion != Vec3(0.0f)) continue;
                 const Aabb region = primitive_bounds(blas, prim, m_time0, m_time1);
