@@ -81,9 +81,9 @@ struct InstancePrim {
 /// A medium that a ray scattered inside it can leave without the BVH: a static one of an identity instance
 /// whose region (its sphere or box), padded by a thousandth of its size, meets no primitive but a few spheres
 /// of the same instance (its shell, a sphere of its own shape: final's glass ball around its subsurface; and
-/// those listed in CompiledScene::isolated_neighbours), filling media aside. A ray that starts inside it meets anything else only past its exit,
-/// so a query whose nearest hit among the medium and those spheres lies before that exit is done
-/// (intersect_scene's shortcut, for rays with a StartMedium).
+/// those listed in CompiledScene::isolated_neighbours), filling media aside. A ray that starts inside it
+/// meets anything else only past its exit, so a query whose nearest hit among the medium and those spheres
+/// lies before that exit is done (intersect_scene's shortcut, for rays with a StartMedium).
 struct IsolatedMedium {
     static constexpr uint32_t no_shell = ~0u;
     uint32_t instance = 0, prim = 0;
