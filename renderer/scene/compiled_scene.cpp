@@ -746,6 +746,33 @@ GLINT_HOT_INLINE int shadow_from_isolated_medium(const CompiledScene& scene, con
     return 1;
 }
 
+/// Whether a surface blocks `ray` in (0, t_max), adding to `optical_depth` the media (filling ones aside)
+/// met on the way: the walk of scene_transmittance, by the scene's shape as intersect_scene walks it.
+template <uint32_t K>
+bool shadow_walk(const CompiledScene& scene, const Ray& ray, float world_length, float t_max, float& optical_depth) {
+    if ((K & kernel_feature::transforms) == 0 && scene.instances.size() == 1)
+        return shadow_blas<K>(scene.blases[scene.instances[0].blas], ray, world_length, t_max, optical_depth);
+    if ((K & kernel_feature::transforms) != 0 && scene.oriented_boxes.count > 0) {  // as in intersect_scene
+        float t;
+        int face;
+        return shadow_blas<K, true>(scene.blases[scene.instances[scene.box_scene_root].blas], ray, world_length, t_max,
+                                    optical_depth) ||
+               intersect_oriented_box_block(scene.oriented_boxes, ray, 0.0f, t_max, &t, &face) >= 0;
+    }
+    float tm = t_max;
+    const WideRay wide(ray);
+    return traverse_wide_bvh<true>(scene.tlas, wide, 0.0f, tm, [&](WideRef leaf, float&) {
+        for (uint32_t inst_index : scene.tlas_blocks[leaf.index].item) {
+            if (inst_index == ~0u) break;
+            if (with_object_ray<K>(scene, scene.instances[inst_index], ray, wide, [&](const Blas& blas, const Ray& r, const WideRay& w) {
+                    return shadow_blas<K, true>(blas, r, world_length, t_max, optical_depth, &w);
+                }))
+                return true;
+        }
+        return false;
+    });
+}
+
 template <uint32_t K>
 float scene_transmittance(const CompiledScene& scene, const Ray& ray, float t_max, StartMedium start = {}) {
     Hit plane;
@@ -753,7 +780,8 @@ float scene_transmittance(const CompiledScene& scene, const Ray& ray, float t_ma
     if (intersect_planes(scene.planes, ray, 0.0f, plane_t, &plane)) return 0.0f;
     float world_length = (K & kernel_feature::media) ? length(ray.direction) : 1.0f;
     float optical_depth = 0.0f;
-    bool blocked = false;
+    // From inside an isolated medium, its shortcut may settle the ray (0: blocked; 1: it ends inside, and
+    // only the filling media are left) or leave it to the walk (-1).
     int shortcut = -1;
     if constexpr ((K & kernel_feature::media) != 0)
         if (start.any())
@@ -761,31 +789,7 @@ float scene_transmittance(const CompiledScene& scene, const Ray& ray, float t_ma
                 shortcut = shadow_from_isolated_medium(scene, *medium, ray, world_length, t_max, &optical_depth);
                 if (shortcut == 0) return 0.0f;
             }
-    if (shortcut == 1) {
-        // Only the filling media are left.
-    } else if ((K & kernel_feature::transforms) == 0 && scene.instances.size() == 1) {
-        blocked = shadow_blas<K>(scene.blases[scene.instances[0].blas], ray, world_length, t_max, optical_depth);
-    } else if ((K & kernel_feature::transforms) != 0 && scene.oriented_boxes.count > 0) {  // as in intersect_scene
-        float t;
-        int face;
-        blocked = shadow_blas<K, true>(scene.blases[scene.instances[scene.box_scene_root].blas], ray, world_length, t_max,
-                                       optical_depth) ||
-                  intersect_oriented_box_block(scene.oriented_boxes, ray, 0.0f, t_max, &t, &face) >= 0;
-    } else {
-        float tm = t_max;
-        const WideRay wide(ray);
-        blocked = traverse_wide_bvh<true>(scene.tlas, wide, 0.0f, tm, [&](WideRef leaf, float&) {
-            for (uint32_t inst_index : scene.tlas_blocks[leaf.index].item) {
-                if (inst_index == ~0u) break;
-                if (with_object_ray<K>(scene, scene.instances[inst_index], ray, wide, [&](const Blas& blas, const Ray& r, const WideRay& w) {
-                        return shadow_blas<K, true>(blas, r, world_length, t_max, optical_depth, &w);
-                    }))
-                    return true;
-            }
-            return false;
-        });
-    }
-    if (blocked) return 0.0f;
+    if (shortcut != 1 && shadow_walk<K>(scene, ray, world_length, t_max, optical_depth)) return 0.0f;
     if constexpr ((K & kernel_feature::media) == 0) return 1.0f;
     for (const FillingMedium& m : scene.filling_media) {
         const Blas& blas = scene.blases[scene.instances[m.instance].blas];
@@ -1225,6 +1229,10 @@ private:
     /// out). The first max_candidates media are examined, each against every primitive, so that compiling
     /// stays linear in the primitives.
     void find_isolated_media(const std::vector<Aabb>& instance_bounds) {
+        // Two spheres of the same centre, motion and radius: the same surface at every time.
+        auto same_sphere = [](const Sphere& a, const Sphere& b) {
+            return a.center == b.center && a.motion == b.motion && a.radius == b.radius;
+        };
         constexpr size_t max_candidates = 8, max_neighbours = 4;
         size_t candidates = 0;
         for (uint32_t i = 0; i < m_out.instances.size(); ++i) {
@@ -1276,17 +1284,14 @@ private:
                 // Two spheres alike would tie at every distance, which the BVH's order breaks: not listed.
                 for (size_t a = 0; a < neighbours.size() && isolated; ++a)
                     for (size_t b = a + 1; b < neighbours.size() && isolated; ++b) {
-                        const Sphere& sa = blas.spheres[blas.prims[neighbours[a]].index];
-                        const Sphere& sb = blas.spheres[blas.prims[neighbours[b]].index];
-                        isolated = !(sa.center == sb.center && sa.motion == sb.motion && sa.radius == sb.radius);
+                        isolated = !same_sphere(blas.spheres[blas.prims[neighbours[a]].index],
+                                                blas.spheres[blas.prims[neighbours[b]].index]);
                     }
                 if (!isolated) continue;
                 // A sphere of the medium's own shape (its glass) is met where the medium's roots say.
                 uint32_t shell = IsolatedMedium::no_shell;
                 for (size_t k = 0; k < neighbours.size() && sphere; ++k) {
-                    const Sphere& a = blas.spheres[blas.prims[neighbours[k]].index];
-                    const Sphere& m = blas.spheres[prim.index];
-                    if (a.center == m.center && a.motion == m.motion && a.radius == m.radius) {
+                    if (same_sphere(blas.spheres[blas.prims[neighbours[k]].index], blas.spheres[prim.index])) {
                         shell = neighbours[k];
                         neighbours.erase(neighbours.begin() + static_cast<std::ptrdiff_t>(k));
                         break;
