@@ -6,6 +6,7 @@
 #include <functional>
 #include <map>
 #include <new>
+#include <span>
 #include <type_traits>
 
 namespace glint {
@@ -337,6 +338,18 @@ GLINT_HOT_INLINE auto with_object_ray(const CompiledScene& scene, const Instance
     return test(blas, object_ray, WideRay(object_ray));
 }
 
+/// What the shortcuts out of an isolated medium read: the BLAS it lies in, its own primitive there, and its
+/// neighbours (prim indices into that BLAS, spheres all).
+struct IsolatedMediumView {
+    const Blas& blas;
+    const Primitive& prim;
+    std::span<const uint32_t> neighbours;
+    IsolatedMediumView(const CompiledScene& scene, const IsolatedMedium& medium)
+        : blas(scene.blases[scene.instances[medium.instance].blas]), prim(blas.prims[medium.prim]),
+          neighbours(scene.isolated_neighbours.data() + medium.first, medium.count) {}
+    const Sphere& sphere(uint32_t prim_index) const { return blas.spheres[blas.prims[prim_index].index]; }
+};
+
 /// The shortcut out of an isolated medium (IsolatedMedium) for a closest-hit query whose ray starts in it
 /// (StartMedium), before the query's BVH. The medium first: a hit there shortens t_max to one step past its
 /// distance, as a dense medium met in the traversal does, so that a surface at exactly that distance still
@@ -350,11 +363,10 @@ GLINT_HOT_INLINE bool leave_isolated_medium(const CompiledScene& scene, const Is
                                             float world_length, float t_min, float& t_max, Hit* hit, bool& any,
                                             DeferredMedia& deferred) {
     deferred.start = {medium.instance, medium.prim};
-    const Blas& blas = scene.blases[scene.instances[medium.instance].blas];
-    const Primitive& prim = blas.prims[medium.prim];
+    const IsolatedMediumView view(scene, medium);
     float t0, t1, t;
-    if (!medium_interval(blas, prim, ray, &t0, &t1)) return false;  // the medium's test finds nothing either
-    if (intersect_medium(t0, t1, prim.density, medium_u(ray, medium_identity(medium.instance, medium.prim)), world_length,
+    if (!medium_interval(view.blas, view.prim, ray, &t0, &t1)) return false;  // the medium's test finds nothing either
+    if (intersect_medium(t0, t1, view.prim.density, medium_u(ray, medium_identity(medium.instance, medium.prim)), world_length,
                          t_min, t_max, &t)) {
         *hit = {t, medium.instance, medium.prim, Vec2(0.0f), 0, SurfaceKind::medium};
         t_max = std::bit_cast<float>(std::bit_cast<uint32_t>(t) + 1u);  // t > t_min >= 0: the next float
@@ -369,10 +381,8 @@ GLINT_HOT_INLINE bool leave_isolated_medium(const CompiledScene& scene, const Is
         if (t0 > t_min && t0 < t_max) take(medium.shell, t0);
         else if (t1 > t_min && t1 < t_max) take(medium.shell, t1);
     }
-    for (uint32_t k = 0; k < medium.count; ++k) {
-        const uint32_t prim_index = scene.isolated_neighbours[medium.first + k];
-        if (intersect_sphere(blas.spheres[blas.prims[prim_index].index], ray, t_min, t_max, &t)) take(prim_index, t);
-    }
+    for (uint32_t prim_index : view.neighbours)
+        if (intersect_sphere(view.sphere(prim_index), ray, t_min, t_max, &t)) take(prim_index, t);
     return t0 <= t_min && t_max <= t1;
 }
 
@@ -732,17 +742,15 @@ bool shadow_blas(const Blas& blas, const Ray& r, float world_length, float t_max
 /// then, and the query's sum starts at 0) and 1; else -1, for the whole query.
 GLINT_HOT_INLINE int shadow_from_isolated_medium(const CompiledScene& scene, const IsolatedMedium& medium, const Ray& ray,
                                                  float world_length, float t_max, float* optical_depth) {
-    const Blas& blas = scene.blases[scene.instances[medium.instance].blas];
-    const Primitive& prim = blas.prims[medium.prim];
+    const IsolatedMediumView view(scene, medium);
     float t0, t1, t;
-    for (uint32_t k = 0; k < medium.count; ++k)
-        if (intersect_sphere(blas.spheres[blas.prims[scene.isolated_neighbours[medium.first + k]].index], ray, 0.0f, t_max, &t))
-            return 0;
-    if (!medium_interval(blas, prim, ray, &t0, &t1)) return -1;
+    for (uint32_t prim_index : view.neighbours)
+        if (intersect_sphere(view.sphere(prim_index), ray, 0.0f, t_max, &t)) return 0;
+    if (!medium_interval(view.blas, view.prim, ray, &t0, &t1)) return -1;
     // The shell's test on the medium's roots, as intersect_sphere() (the any-hit walk's sphere test) makes it.
     if (medium.shell != IsolatedMedium::no_shell && ((t0 > 0.0f && t0 < t_max) || (t1 > 0.0f && t1 < t_max))) return 0;
     if (!(t0 <= 0.0f && t_max <= t1)) return -1;
-    *optical_depth = medium_optical_depth(blas, prim, ray, world_length, t_max);
+    *optical_depth = medium_optical_depth(view.blas, view.prim, ray, world_length, t_max);
     return 1;
 }
 
