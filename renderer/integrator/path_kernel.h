@@ -428,14 +428,16 @@ Color trace_path_nee_with(const CompiledScene& scene, Intersect&& intersect, Ray
     return trace_one(scene, intersect, path, max_depth, sampler, stats);
 }
 
-/// Paths of type Path (BooksPath, NeePath) for the items [begin, end) of `stream`, interleaved_paths of
-/// them at a time, stepped together a segment at a time: each path's numbers are exactly those it would have
-/// alone, while the core overlaps one path's long dependency chains (square roots, divisions, the
-/// traversal's loads) with the other's. out[j - begin] is item j's radiance. With an intersect that has
-/// bundle() and bundle_ready() (KernelIntersect), the camera rays' first hits come from the queue, a
-/// bundle of them at a time, and each path's first segment takes its hit from there. (Handing a finished
-/// path's slot to the next item at once, rather than letting the pair's shorter path wait, measured slower
-/// on cover and final, with bundles and without.)
+/// Paths of type Path (BooksPath, NeePath) for the items [begin, end) of `stream`, in interleaved_paths
+/// slots stepped together a segment at a time: each path's numbers are exactly those it would have alone,
+/// while the core overlaps one path's long dependency chains (square roots, divisions, the traversal's
+/// loads) with the other's. A slot whose path ends takes the next item at once, so that the pair query
+/// keeps two rays in flight until the items run out; only the last path runs alone. out[j - begin] is
+/// item j's radiance. With an intersect that has bundle() and bundle_ready() (KernelIntersect), the camera
+/// rays' first hits come from the queue, a bundle of them at a time, and each path's first segment takes
+/// its hit from there. (Groups of two items that waited for their longer path, the shorter one's slot
+/// idle, measured faster than refilling on the Zen 2 of earlier sessions, and 1.4% slower on cover on the
+/// Zen 5: docs/bench/README.md.)
 template <class Path, class Intersect>
 void trace_stream_of(const CompiledScene& scene, Intersect&& intersect, const SampleStream& stream, int64_t begin, int64_t end,
                      int max_depth, PathStats* stats, Color* out) {
@@ -450,62 +452,63 @@ void trace_stream_of(const CompiledScene& scene, Intersect&& intersect, const Sa
     if constexpr (!std::is_void_v<Bundle>)
         if (max_depth > 0 && intersect.bundle_ready()) bundle = &intersect;
     CameraRayQueue<Bundle> camera(stream, begin, end, bundle);
-    // The camera rays of the next group are taken before the current group is traced, so that their
-    // copies overlap its first segments.
-    PathSampler next_sampler[N];
-    Ray next_ray[N];
-    Hit next_hit[N];
-    bool next_found[N];
-    auto prepare = [&](int first) {
-        for (int i = 0; i < std::min(N, n - first); ++i)
-            if (bundle)
-                camera.next(&next_ray[i], &next_sampler[i], &next_hit[i], &next_found[i]);
-            else
-                camera.next(&next_ray[i], &next_sampler[i]);
+    Path path[N];
+    PathSampler sampler[N];
+    int item[N];  // the stream item (less begin) slot i traces, or -1 once none is left for it
+    int next_item = 0;
+    auto finish = [&](int i) {
+        out[item[i]] = path[i].radiance;
+        path[i].add_stats(max_depth, stats);
     };
-    prepare(0);
-    for (int first = 0; first < n; first += N) {
-        const int m = std::min(N, n - first);
-        Path path[N];
-        PathSampler sampler[N];
-        bool first_found[N];
-        for (int i = 0; i < m; ++i) {
-            sampler[i] = next_sampler[i];
-            path[i].ray = next_ray[i];
-            if (bundle) path[i].hit = next_hit[i], first_found[i] = next_found[i];
-        }
-        if (first + N < n) prepare(first + N);
-        for (int i = 0; i < N; ++i) path[i].done = i >= m || max_depth <= 0;
-        if (bundle)  // the first segment, its hit found: as trace() with that hit
-            for (int i = 0; i < m; ++i) {
+    // Slot i takes the next item, whose first segment is traced at once where the bundle found its hit;
+    // an item that ends there is finished, and the slot takes the one after. Done, with no item, when none
+    // is left.
+    auto start = [&](int i) {
+        while (next_item < n) {
+            path[i] = Path{};
+            item[i] = next_item++;
+            bool found = false;
+            if (bundle)
+                camera.next(&path[i].ray, &sampler[i], &path[i].hit, &found);
+            else
+                camera.next(&path[i].ray, &sampler[i]);
+            path[i].done = max_depth <= 0;
+            if (bundle && !path[i].done) {  // as trace() with that hit
                 path[i].begin_segment(sampler[i]);
-                if (path[i].end_segment(scene, first_found[i])) path[i].scatter(scene, resources, max_depth, sampler[i]);
+                if (path[i].end_segment(scene, found)) path[i].scatter(scene, resources, max_depth, sampler[i]);
             }
-        // Both paths a segment at a time while both go on, then the longer alone.
-        while (!path[0].done && !path[1].done) {
-            bool hit0, hit1;
-            if constexpr (requires { intersect.pair(path[0].ray, &path[0].hit, path[1].ray, &path[1].hit, path[0].start, path[1].start); }) {
-                // Both segments' hits in one query that interleaves their traversals.
-                path[0].begin_segment(sampler[0]);
-                path[1].begin_segment(sampler[1]);
-                const int found = intersect.pair(path[0].ray, &path[0].hit, path[1].ray, &path[1].hit, path[0].start, path[1].start);
-                hit0 = path[0].end_segment(scene, (found & 1) != 0);
-                hit1 = path[1].end_segment(scene, (found & 2) != 0);
-            } else {
-                hit0 = path[0].trace(scene, intersect, sampler[0]);
-                hit1 = path[1].trace(scene, intersect, sampler[1]);
-            }
-            if (hit0) path[0].scatter(scene, resources, max_depth, sampler[0]);
-            if (hit1) path[1].scatter(scene, resources, max_depth, sampler[1]);
+            if (!path[i].done) return;
+            finish(i);
         }
-#pragma GCC unroll 1
+        path[i].done = true;
+        item[i] = -1;
+    };
+    for (int i = 0; i < N; ++i) start(i);
+    // Both slots a segment at a time while both have a path, then the last path alone.
+    while (!path[0].done && !path[1].done) {
+        bool hit0, hit1;
+        if constexpr (requires { intersect.pair(path[0].ray, &path[0].hit, path[1].ray, &path[1].hit, path[0].start, path[1].start); }) {
+            // Both segments' hits in one query that interleaves their traversals.
+            path[0].begin_segment(sampler[0]);
+            path[1].begin_segment(sampler[1]);
+            const int found = intersect.pair(path[0].ray, &path[0].hit, path[1].ray, &path[1].hit, path[0].start, path[1].start);
+            hit0 = path[0].end_segment(scene, (found & 1) != 0);
+            hit1 = path[1].end_segment(scene, (found & 2) != 0);
+        } else {
+            hit0 = path[0].trace(scene, intersect, sampler[0]);
+            hit1 = path[1].trace(scene, intersect, sampler[1]);
+        }
+        if (hit0) path[0].scatter(scene, resources, max_depth, sampler[0]);
+        if (hit1) path[1].scatter(scene, resources, max_depth, sampler[1]);
         for (int i = 0; i < N; ++i)
-            while (!path[i].done)
-                if (path[i].trace(scene, intersect, sampler[i])) path[i].scatter(scene, resources, max_depth, sampler[i]);
-        for (int i = 0; i < m; ++i) {
-            out[first + i] = path[i].radiance;
-            path[i].add_stats(max_depth, stats);
-        }
+            if (path[i].done) finish(i), start(i);
+    }
+#pragma GCC unroll 1
+    for (int i = 0; i < N; ++i) {
+        if (item[i] < 0) continue;
+        while (!path[i].done)
+            if (path[i].trace(scene, intersect, sampler[i])) path[i].scatter(scene, resources, max_depth, sampler[i]);
+        finish(i);
     }
 }
 
