@@ -454,16 +454,16 @@ void trace_stream_of(const CompiledScene& scene, Intersect&& intersect, const Sa
     CameraRayQueue<Bundle> camera(stream, begin, end, bundle);
     Path path[N];
     PathSampler sampler[N];
-    int item[N];  // the stream item (less begin) slot i traces, or -1 once none is left for it
+    int item[N] = {-1, -1};  // the stream item (less begin) slot i traces, or -1 when none
     int next_item = 0;
     auto finish = [&](int i) {
         out[item[i]] = path[i].radiance;
         path[i].add_stats(max_depth, stats);
     };
-    // Slot i takes the next item, whose first segment is traced at once where the bundle found its hit;
-    // an item that ends there is finished, and the slot takes the one after. Done, with no item, when none
-    // is left.
-    auto start = [&](int i) {
+    // Slot i, its path done, takes the next item, whose first segment is traced at once where the bundle
+    // found its hit; an item that ends there is finished, and the slot takes the one after. Done, with no
+    // item, when none is left.
+    auto refill = [&](int i) {
         while (next_item < n) {
             path[i] = Path{};
             item[i] = next_item++;
@@ -483,9 +483,16 @@ void trace_stream_of(const CompiledScene& scene, Intersect&& intersect, const Sa
         path[i].done = true;
         item[i] = -1;
     };
-    for (int i = 0; i < N; ++i) start(i);
-    // Both slots a segment at a time while both have a path, then the last path alone.
-    while (!path[0].done && !path[1].done) {
+    // Both slots a segment at a time while both have a path, a finished one handing its slot on.
+    for (int i = 0; i < N; ++i) path[i].done = true;
+    for (;;) {
+#pragma GCC unroll 1
+        for (int i = 0; i < N; ++i)
+            if (path[i].done) {
+                if (item[i] >= 0) finish(i);
+                refill(i);
+            }
+        if (path[0].done || path[1].done) break;
         bool hit0, hit1;
         if constexpr (requires { intersect.pair(path[0].ray, &path[0].hit, path[1].ray, &path[1].hit, path[0].start, path[1].start); }) {
             // Both segments' hits in one query that interleaves their traversals.
@@ -500,9 +507,8 @@ void trace_stream_of(const CompiledScene& scene, Intersect&& intersect, const Sa
         }
         if (hit0) path[0].scatter(scene, resources, max_depth, sampler[0]);
         if (hit1) path[1].scatter(scene, resources, max_depth, sampler[1]);
-        for (int i = 0; i < N; ++i)
-            if (path[i].done) finish(i), start(i);
     }
+    // The last path alone.
 #pragma GCC unroll 1
     for (int i = 0; i < N; ++i) {
         if (item[i] < 0) continue;
