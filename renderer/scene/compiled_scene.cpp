@@ -6,7 +6,6 @@
 #include <functional>
 #include <map>
 #include <new>
-#include <span>
 #include <type_traits>
 
 namespace glint {
@@ -341,12 +340,14 @@ GLINT_HOT_INLINE auto with_object_ray(const CompiledScene& scene, const Instance
 /// What the shortcuts out of an isolated medium read: the BLAS it lies in, its own primitive there, and its
 /// neighbours (prim indices into that BLAS, spheres all).
 struct IsolatedMediumView {
+    const CompiledScene& scene;
+    const IsolatedMedium& medium;
     const Blas& blas;
     const Primitive& prim;
-    std::span<const uint32_t> neighbours;
-    IsolatedMediumView(const CompiledScene& scene, const IsolatedMedium& medium)
-        : blas(scene.blases[scene.instances[medium.instance].blas]), prim(blas.prims[medium.prim]),
-          neighbours(scene.isolated_neighbours.data() + medium.first, medium.count) {}
+    IsolatedMediumView(const CompiledScene& s, const IsolatedMedium& m)
+        : scene(s), medium(m), blas(s.blases[s.instances[m.instance].blas]), prim(blas.prims[m.prim]) {}
+    /// The prim index of neighbour k < medium.count.
+    uint32_t neighbour(uint32_t k) const { return scene.isolated_neighbours[medium.first + k]; }
     const Sphere& sphere(uint32_t prim_index) const { return blas.spheres[blas.prims[prim_index].index]; }
 };
 
@@ -381,8 +382,10 @@ GLINT_HOT_INLINE bool leave_isolated_medium(const CompiledScene& scene, const Is
         if (t0 > t_min && t0 < t_max) take(medium.shell, t0);
         else if (t1 > t_min && t1 < t_max) take(medium.shell, t1);
     }
-    for (uint32_t prim_index : view.neighbours)
+    for (uint32_t k = 0; k < medium.count; ++k) {
+        const uint32_t prim_index = view.neighbour(k);
         if (intersect_sphere(view.sphere(prim_index), ray, t_min, t_max, &t)) take(prim_index, t);
+    }
     return t0 <= t_min && t_max <= t1;
 }
 
@@ -744,8 +747,8 @@ GLINT_HOT_INLINE int shadow_from_isolated_medium(const CompiledScene& scene, con
                                                  float world_length, float t_max, float* optical_depth) {
     const IsolatedMediumView view(scene, medium);
     float t0, t1, t;
-    for (uint32_t prim_index : view.neighbours)
-        if (intersect_sphere(view.sphere(prim_index), ray, 0.0f, t_max, &t)) return 0;
+    for (uint32_t k = 0; k < medium.count; ++k)
+        if (intersect_sphere(view.sphere(view.neighbour(k)), ray, 0.0f, t_max, &t)) return 0;
     if (!medium_interval(view.blas, view.prim, ray, &t0, &t1)) return -1;
     // The shell's test on the medium's roots, as intersect_sphere() (the any-hit walk's sphere test) makes it.
     if (medium.shell != IsolatedMedium::no_shell && ((t0 > 0.0f && t0 < t_max) || (t1 > 0.0f && t1 < t_max))) return 0;
