@@ -1045,13 +1045,6 @@ ShadingPoint CompiledScene::shading_point_kernel(const Ray& ray, const Hit& hit,
     return sp;
 }
 
-Color CompiledScene::eval_background(Vec3 direction) const {
-    if (background.kind == Background::Kind::solid) return background.color;
-    // The books' sky: white at the horizon blending to light blue overhead.
-    float a = 0.5f * (safe_normalize(direction).y + 1.0f);
-    return (1.0f - a) * Color(1.0f) + a * Color(0.5f, 0.7f, 1.0f);
-}
-
 ObjectRef CompiledScene::object_of(const Hit& hit) const {
     if (hit.instance == plane_hit) return {planes[hit.prim].group, planes[hit.prim].object, plane_hit};
     const Blas& blas = blases[instances[hit.instance].blas];

@@ -341,8 +341,14 @@ public:
     /// Whether the hit is inside a medium rather than on a surface.
     bool is_medium_hit(const Hit& hit) const { return surface_kind(hit) == SurfaceKind::medium; }
     SurfaceKind surface_kind(const Hit& hit) const { return hit.kind; }
-    /// Radiance of a ray that escapes the scene along `direction`.
-    Color eval_background(Vec3 direction) const;
+    /// Radiance of a ray that escapes the scene along `direction`. Inline: nearly every path of a sky scene
+    /// ends here, and only the direction's y is read.
+    Color eval_background(Vec3 direction) const {
+        if (background.kind == Background::Kind::solid) return background.color;
+        // The books' sky: white at the horizon blending to light blue overhead.
+        float a = 0.5f * (safe_normalize(direction).y + 1.0f);
+        return (1.0f - a) * Color(1.0f) + a * Color(0.5f, 0.7f, 1.0f);
+    }
     TextureResources texture_resources() const { return {images, perlin_tables}; }
     /// The description object a hit belongs to.
     ObjectRef object_of(const Hit& hit) const;
