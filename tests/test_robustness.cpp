@@ -4,6 +4,7 @@
 #include "test_util.h"
 
 #include "geometry/spawn.h"
+#include "integrator/path_kernel.h"
 #include "integrator/path_tracer.h"
 #include "math/sampling.h"
 #include "scene/builtin_scenes.h"
@@ -403,4 +404,61 @@ TEST(Robustness, EveryBuiltinSceneAt64SamplesIsFiniteNonNegativeAndFreeOfSelfHit
         EXPECT_EQ(state.self_hits, 0u) << b.name;
         EXPECT_EQ(state.film.total_samples(), static_cast<uint64_t>(width) * height * 64) << b.name;
     }
+}
+
+// The census above counts self-hits through PathStats; this proves the count can fail. A query that hands
+// a path back the primitive it has just left (on every other segment) is a self-intersection each time the
+// path left that primitive outwards: any way from the plane, away from the centre from the sphere (the
+// answers knock paths about, and some go on from inside). The honest query's paths count none.
+TEST(Robustness, PathStatsCountEverySegmentThatComesBackToTheSurfaceItLeft) {
+    Scene s;
+    const uint32_t m = add_lambertian(s, Color(0.5f));
+    const Vec3 centre(0, 1, 0);
+    s.groups[0].objects.push_back({SphereShape{DVec3(centre), 1.0f, std::nullopt}, m});
+    s.groups[0].objects.push_back({PlaneShape{DVec3(0), Vec3(0, 1, 0)}, m});
+    s.camera.look_from = DVec3(0, 2, 8);
+    s.camera.look_at = DVec3(0, 0.8, 0);
+    s.camera.vfov = 40.0f;
+    CompiledScene c = compile_ok(s);
+    ASSERT_EQ(c.planes.size(), 1u);
+    ASSERT_EQ(c.render_origin, DVec3(0));  // render space is the description's: the centre stays where it is
+    Camera cam = make_camera(s.camera, 64, 64, c.render_origin);
+    uint64_t outward_from_sphere = 0, inward_into_sphere = 0, from_plane = 0;
+    PathStats honest, faulty;
+    for (uint64_t item = 0; item < 4 * 64 * 64; ++item) {  // four samples a pixel
+        const uint64_t pixel = item / 4, sample = item % 4;
+        const int x = static_cast<int>(pixel % 64), y = static_cast<int>(pixel / 64);
+        {
+            PathSampler sampler(SamplerKind::random, 7, pixel, sample);
+            Ray ray = camera_ray(cam, x, y, sampler);
+            auto query = [&](const Ray& r, Hit* hit) { return c.intersect(r, 0.0f, infinity, hit); };
+            trace_path_with<kernel_feature::all>(c, query, ray, 8, sampler, &honest);
+        }
+        PathSampler sampler(SamplerKind::random, 7, pixel, sample);
+        Ray ray = camera_ray(cam, x, y, sampler);
+        int segment = 0;
+        Hit last;
+        bool has_last = false;
+        auto query = [&](const Ray& r, Hit* hit) {
+            if (++segment % 2 == 0 && has_last) {  // the primitive the ray leaves, again
+                *hit = last;
+                if (last.instance == plane_hit)
+                    ++from_plane;
+                else
+                    ++(dot(r.direction, r.origin - centre) > 0.0f ? outward_from_sphere : inward_into_sphere);
+                return true;
+            }
+            has_last = c.intersect(r, 0.0f, infinity, hit);
+            last = *hit;
+            return has_last;
+        };
+        trace_path_with<kernel_feature::all>(c, query, ray, 8, sampler, &faulty);
+    }
+    EXPECT_EQ(honest.self_hits, 0u);
+    EXPECT_GT(outward_from_sphere, 1000u);
+    EXPECT_GT(inward_into_sphere, 100u);
+    EXPECT_GT(from_plane, 1000u);
+    EXPECT_EQ(faulty.self_hits, outward_from_sphere + from_plane)
+        << outward_from_sphere << " outward from the sphere, " << inward_into_sphere << " inward, " << from_plane
+        << " from the plane";
 }

@@ -45,35 +45,33 @@ GLINT_HOT_INLINE StartMedium start_medium_after(const Hit& hit) {
 }
 
 /// Counts rays that hit the primitive they just left where that can only be a self-intersection: on its
-/// outer side for closed surfaces, at all for planar ones (PathStats::self_hits).
+/// outer side for closed surfaces, at all for planar ones (PathStats::self_hits). The primitive is kept as
+/// one key, its instance and prim index together, and only where coming back to it would be an error:
+/// else the key is one no hit has.
 struct SelfHitTracker {
-    uint32_t left_instance = no_hit_instance, left_prim = 0;
-    bool rehit_is_error = false;
+    static constexpr uint64_t none = ~0ull;  // instance ~0u is plane_hit, but no prim index is ~0u
+    uint64_t left = none;
     uint64_t count = 0;
+    static uint64_t key(uint32_t instance, uint32_t prim) { return uint64_t(instance) << 32 | prim; }
     void on_hit(const Hit& hit) { on_hit(hit.instance, hit.prim); }
     /// on_hit() for a hit on primitive `prim` of `instance`.
     void on_hit(uint32_t instance, uint32_t prim) {
         // In arithmetic, not branches: whether the ray came back to what it left is random.
-        count += static_cast<uint64_t>(rehit_is_error & (instance == left_instance) & (prim == left_prim));
+        count += static_cast<uint64_t>(key(instance, prim) == left);
     }
     /// on_leave() with what it decides given: the surface left (prim of instance, not a medium) and whether
     /// coming back to it would be an error.
-    void on_leave_to(uint32_t instance, uint32_t prim, bool rehit_error) {
-        left_instance = instance;
-        left_prim = prim;
-        rehit_is_error = rehit_error;
-    }
+    void on_leave_to(uint32_t instance, uint32_t prim, bool rehit_error) { left = rehit_error ? key(instance, prim) : none; }
     /// The ray leaves `hit` along `direction`; sp.n faces the incoming ray, so the new ray leaves through the
     /// outer side when it goes the way of the outward normal.
     void on_leave(const Hit& hit, SurfaceKind kind, const ShadingPoint& sp, Vec3 direction) {
         on_leave(hit, kind, sp.n, sp.front_face, direction);
     }
-    /// The same with the shading point's normal and side alone.
+    /// The same with the shading point's normal and side alone. (A medium's scattering event is never an
+    /// error to come back to: neither planar nor closed.)
     void on_leave(const Hit& hit, SurfaceKind kind, Vec3 n, bool front_face, Vec3 direction) {
-        left_instance = kind == SurfaceKind::medium ? no_hit_instance : hit.instance;
-        left_prim = hit.prim;
         bool outward = (dot(direction, n) > 0.0f) == front_face;
-        rehit_is_error = (kind == SurfaceKind::planar) | ((kind == SurfaceKind::closed) & outward);
+        on_leave_to(hit.instance, hit.prim, (kind == SurfaceKind::planar) | ((kind == SurfaceKind::closed) & outward));
     }
 };
 
