@@ -434,8 +434,8 @@ Color trace_path_nee_with(const CompiledScene& scene, Intersect&& intersect, Ray
 /// item j's radiance. With an intersect that has bundle() and bundle_ready() (KernelIntersect), the camera
 /// rays' first hits come from the queue, a bundle of them at a time, and each path's first segment takes
 /// its hit from there. (Groups of two items that waited for their longer path, the shorter one's slot
-/// idle, measured faster than refilling on the Zen 2 of earlier sessions, and 1.4% slower on cover on the
-/// Zen 5: docs/bench/README.md.)
+/// idle, measured faster than refilling on the Zen 2 of earlier sessions, and 3.7% slower on cover on the
+/// Zen 5: docs/bench/README.md, twenty-first session.)
 template <class Path, class Intersect>
 void trace_stream_of(const CompiledScene& scene, Intersect&& intersect, const SampleStream& stream, int64_t begin, int64_t end,
                      int max_depth, PathStats* stats, Color* out) {
