@@ -36,16 +36,22 @@ using glm::dot;
 using glm::length;
 using glm::normalize;
 
-/// Component i (0, 1 or 2) of v as one indexed load or store: glm's operator[] switches on the index, which
-/// costs a branch or three where the index is only known at run time (a plane's axis, a box's face).
+/// Component i (0, 1 or 2) of v, without the branches of glm's operator[], which switches on the index (a
+/// branch or three where the index is only known at run time: a plane's axis, a box's face). Reading is one
+/// indexed load.
 static_assert(sizeof(Vec3) == 3 * sizeof(float));
 inline float component(const Vec3& v, int i) {
     float c;
     std::memcpy(&c, reinterpret_cast<const char*>(&v) + sizeof(float) * static_cast<size_t>(i), sizeof c);
     return c;
 }
+/// Sets component i of v to c, by a select per component rather than a store at a computed offset: callers
+/// read the whole vector next, and a load that spans a narrower store still on its way to the cache waits
+/// for it (a failed store-to-load forward, which cost cover's floor hits 15% of their shading's time).
 inline void set_component(Vec3& v, int i, float c) {
-    std::memcpy(reinterpret_cast<char*>(&v) + sizeof(float) * static_cast<size_t>(i), &c, sizeof c);
+    v.x = i == 0 ? c : v.x;
+    v.y = i == 1 ? c : v.y;
+    v.z = i == 2 ? c : v.z;
 }
 inline float length_squared(Vec3 v) { return dot(v, v); }
 /// v where `keep`, else -v (each sign bit flipped: exactly what negation gives, zeros and NaNs included),
