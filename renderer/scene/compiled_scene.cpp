@@ -202,7 +202,7 @@ bool intersect_media_leaf(const Blas& blas, uint32_t inst_index, uint32_t block_
                                    world_length, t_min, t_max, &t))
             continue;
         t_max = t;
-        *hit = {t, inst_index, prim_index, Vec2(0.0f), 0, SurfaceKind::medium};
+        hit->set(t, inst_index, prim_index, Vec2(0.0f), 0, SurfaceKind::medium);
         found = true;
         if constexpr (any_hit) break;
     }
@@ -235,7 +235,7 @@ GLINT_HOT_INLINE bool intersect_filling_media(const CompiledScene& scene, const 
                                    t_max, &t))
             continue;
         t_max = t;
-        *hit = {t, m.instance, m.prim, Vec2(0.0f), 0, SurfaceKind::medium};
+        hit->set(t, m.instance, m.prim, Vec2(0.0f), 0, SurfaceKind::medium);
         found = true;
     }
     return found;
@@ -263,7 +263,7 @@ struct BlasLeafTest {
         auto take = [&](int lane, const uint32_t* prims, SurfaceKind kind) {
             if (lane < 0) return false;
             tmax = t;
-            *hit = {t, inst_index, prims[lane], uv, static_cast<uint8_t>(face), kind};
+            hit->set(t, inst_index, prims[lane], uv, static_cast<uint8_t>(face), kind);
             return true;
         };
         if constexpr (spheres_only) {
@@ -369,13 +369,13 @@ GLINT_HOT_INLINE bool leave_isolated_medium(const CompiledScene& scene, const Is
     if (!medium_interval(view.blas, view.prim, ray, &t0, &t1)) return false;  // the medium's test finds nothing either
     if (intersect_medium(t0, t1, view.prim.density, medium_u(ray, medium_identity(medium.instance, medium.prim)), world_length,
                          t_min, t_max, &t)) {
-        *hit = {t, medium.instance, medium.prim, Vec2(0.0f), 0, SurfaceKind::medium};
+        hit->set(t, medium.instance, medium.prim, Vec2(0.0f), 0, SurfaceKind::medium);
         t_max = std::bit_cast<float>(std::bit_cast<uint32_t>(t) + 1u);  // t > t_min >= 0: the next float
         any = true;
     }
     auto take = [&](uint32_t prim_index, float t_hit) {
         t_max = t_hit;
-        *hit = {t_hit, medium.instance, prim_index, Vec2(0.0f), 0, SurfaceKind::closed};
+        hit->set(t_hit, medium.instance, prim_index, Vec2(0.0f), 0, SurfaceKind::closed);
         any = true;
     };
     if (medium.shell != IsolatedMedium::no_shell) {  // intersect_sphere() on the same roots
@@ -434,7 +434,7 @@ bool intersect_scene(const CompiledScene& scene, const Ray& ray, float t_min, fl
             int lane = intersect_oriented_box_block(boxes, ray, t_min, t_max, &t, &face);
             if (lane >= 0) {
                 t_max = t;
-                *hit = {t, boxes.instance[lane], boxes.prim[lane], Vec2(0.0f), static_cast<uint8_t>(face), SurfaceKind::closed};
+                hit->set(t, boxes.instance[lane], boxes.prim[lane], Vec2(0.0f), static_cast<uint8_t>(face), SurfaceKind::closed);
                 any = true;
                 if (any_hit) return true;
             }
@@ -689,11 +689,11 @@ int intersect_scene_bundle(const CompiledScene& scene, const Ray* rays, int coun
     T.store(tmax);
     for (int lanes = sphere_best & lanes_in; lanes; lanes &= lanes - 1) {
         int i = std::countr_zero(static_cast<unsigned>(lanes));
-        hits[i] = {tmax[i], 0, prim[i], Vec2(0.0f), 0, SurfaceKind::closed};
+        hits[i].set(tmax[i], 0, prim[i], Vec2(0.0f), 0, SurfaceKind::closed);
     }
     for (int lanes = plane_best & lanes_in; lanes; lanes &= lanes - 1) {
         int i = std::countr_zero(static_cast<unsigned>(lanes));
-        hits[i] = {tmax[i], plane_hit, plane_index[i], Vec2(0.0f), 0, SurfaceKind::planar};
+        hits[i].set(tmax[i], plane_hit, plane_index[i], Vec2(0.0f), 0, SurfaceKind::planar);
     }
     return (sphere_best | plane_best | written_best) & lanes_in;
 }
@@ -943,7 +943,7 @@ bool CompiledScene::intersect_brute_force(const Ray& ray, float t_min, float t_m
             uint8_t face = 0;
             if (intersect_prim(blas, p, i, r, world_length, t_min, t_max, &t, &uv, &face)) {
                 t_max = t;
-                *hit = {t, i, p, uv, face, kind_of(blas.prims[p].type)};
+                hit->set(t, i, p, uv, face, kind_of(blas.prims[p].type));
                 any = true;
             }
         }

@@ -154,6 +154,19 @@ struct Hit {
     Vec2 uv{0.0f};  ///< quads: the (a, b) coordinates of the hit
     uint8_t face = 0;  ///< boxes: the face hit (2 axis + 1 for the upper side)
     SurfaceKind kind = SurfaceKind::closed;
+
+    /// Records a hit field by field. (`*hit = {...}` built the record on the stack in narrow stores and
+    /// copied it in two wide loads, each of which waited for the stores it spans to reach the cache: a
+    /// failed store-to-load forward on every hit a leaf takes.)
+    GLINT_HOT_INLINE void set(float distance, uint32_t instance_index, uint32_t prim_index, Vec2 coords, uint8_t face_hit,
+                              SurfaceKind surface) {
+        t = distance;
+        instance = instance_index;
+        prim = prim_index;
+        uv = coords;
+        face = face_hit;
+        kind = surface;
+    }
 };
 inline constexpr uint32_t plane_hit = ~0u;
 /// An instance index no hit has: "no primitive".
