@@ -427,15 +427,13 @@ TEST(Robustness, PathStatsCountEverySegmentThatComesBackToTheSurfaceItLeft) {
     PathStats honest, faulty;
     for (uint64_t item = 0; item < 4 * 64 * 64; ++item) {  // four samples a pixel
         const uint64_t pixel = item / 4, sample = item % 4;
-        const int x = static_cast<int>(pixel % 64), y = static_cast<int>(pixel / 64);
-        {
+        // The same path through either query: its sampler, and the camera ray drawn from it.
+        auto trace = [&](auto&& query, PathStats* stats) {
             PathSampler sampler(SamplerKind::random, 7, pixel, sample);
-            Ray ray = camera_ray(cam, x, y, sampler);
-            auto query = [&](const Ray& r, Hit* hit) { return c.intersect(r, 0.0f, infinity, hit); };
-            trace_path_with<kernel_feature::all>(c, query, ray, 8, sampler, &honest);
-        }
-        PathSampler sampler(SamplerKind::random, 7, pixel, sample);
-        Ray ray = camera_ray(cam, x, y, sampler);
+            Ray ray = camera_ray(cam, static_cast<int>(pixel % 64), static_cast<int>(pixel / 64), sampler);
+            trace_path_with<kernel_feature::all>(c, query, ray, 8, sampler, stats);
+        };
+        trace([&](const Ray& r, Hit* hit) { return c.intersect(r, 0.0f, infinity, hit); }, &honest);
         int segment = 0;
         Hit last;
         bool has_last = false;
@@ -452,7 +450,7 @@ TEST(Robustness, PathStatsCountEverySegmentThatComesBackToTheSurfaceItLeft) {
             last = *hit;
             return has_last;
         };
-        trace_path_with<kernel_feature::all>(c, query, ray, 8, sampler, &faulty);
+        trace(query, &faulty);
     }
     EXPECT_EQ(honest.self_hits, 0u);
     EXPECT_GT(outward_from_sphere, 1000u);
