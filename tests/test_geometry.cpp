@@ -107,6 +107,54 @@ TEST(Sphere, FarSmallSpheresKeepTheirDistanceAgainstADoubleReferenceAndTheBlockA
     }
 }
 
+TEST(SphereBlock, FullBlocksGiveTheScalarLoopsNearestLaneWithTiesToTheLowerLane) {
+    // Blocks of up to simd_width spheres, some lanes exact copies of others (a tie at every hit on them),
+    // some nested, against intersect_sphere() lane by lane in order, the nearest winning and the lower lane
+    // keeping a tie: the same lane and the same distance bit for bit, or no hit for both.
+    Rng rng(17, 5);
+    auto coord = [&](float extent) { return extent * (2.0f * rng.next_float() - 1.0f); };
+    int hits = 0, tied = 0, several = 0;
+    for (int trial = 0; trial < 400; ++trial) {
+        SphereBlock block = SphereBlock::make_empty();
+        std::vector<Sphere> spheres;
+        const int lanes = 1 + static_cast<int>(rng.next_u32() % simd_width);
+        for (int lane = 0; lane < lanes; ++lane) {
+            Sphere s{Vec3(coord(4.0f), coord(4.0f), coord(4.0f)), Vec3(0), 0.3f + 2.0f * rng.next_float()};
+            if (lane > 0 && rng.next_u32() % 3 == 0) s = spheres[rng.next_u32() % lane];  // a copy: ties
+            if (lane > 0 && rng.next_u32() % 5 == 0) s.center = spheres[0].center, s.radius *= 0.5f;  // nested
+            spheres.push_back(s);
+            block.set(lane, s, static_cast<uint32_t>(100 + lane));
+        }
+        for (int i = 0; i < 200; ++i) {
+            Vec3 o(coord(12.0f), coord(12.0f), coord(12.0f));
+            if (i % 3 == 0) o = spheres[0].center;  // from inside the first sphere
+            Vec3 aim = spheres[rng.next_u32() % lanes].center + Vec3(coord(1.0f), coord(1.0f), coord(1.0f));
+            Ray ray = make_ray(o, aim - o);
+            int lane_scalar = -1, found = 0;
+            float t_scalar = infinity;
+            bool tie = false;
+            for (int lane = 0; lane < lanes; ++lane) {
+                float t;
+                if (!intersect_sphere(spheres[lane], ray, 1e-3f, infinity, &t)) continue;
+                ++found;
+                if (t == t_scalar) tie = true;
+                if (t < t_scalar) lane_scalar = lane, t_scalar = t, tie = false;
+            }
+            float t_block = -1.0f;
+            const int lane_block = intersect_sphere_block<false>(block, ray, 1e-3f, infinity, &t_block);
+            ASSERT_EQ(lane_block, lane_scalar) << "trial " << trial << " ray " << i;
+            if (lane_block < 0) continue;
+            ASSERT_EQ(std::bit_cast<uint32_t>(t_block), std::bit_cast<uint32_t>(t_scalar)) << "trial " << trial << " ray " << i;
+            ++hits;
+            tied += tie;
+            several += found > 1;
+        }
+    }
+    EXPECT_GT(hits, 50000);
+    EXPECT_GT(several, 20000) << "rays that meet more than one lane";
+    EXPECT_GT(tied, 5000) << "rays whose nearest distance two lanes share";
+}
+
 TEST(Sphere, MovingSphereFollowsTime) {
     Sphere s{Vec3(0, 0, -5), Vec3(2, 0, 0), 0.5f};
     float t;

@@ -44,9 +44,9 @@ GLINT_HOT_INLINE int nearest_slab_hit(F enter, F exit, F near_face, F far_face, 
     Mask real = enter <= exit;
     F tmin(t_min), tmax(t_max);
     Mask near_ok = (enter > tmin) & (enter < tmax), far_ok = (exit > tmin) & (exit < tmax);
-    int hits = (real & (near_ok | far_ok)).bits();
-    if (!hits) return -1;
-    int best = nearest_lane(hits, select(near_ok, enter, exit), t_max, t);
+    Mask hit = real & (near_ok | far_ok);
+    if (!hit.any()) return -1;
+    int best = nearest_lane(hit, select(near_ok, enter, exit), t);
     *face = static_cast<int>(select(near_ok, near_face, far_face)[best]);
     return best;
 }

@@ -68,12 +68,12 @@ struct alignas(32) QuadBlock {
 /// The nearest lane among those whose plane distance `th` is `ok` and whose (a, b) lie on the quad (with the
 /// edge margin), or -1; its distance in `t` and coordinates in `uv`.
 template <class F>
-GLINT_HOT_INLINE int nearest_quad_lane(typename F::Mask ok, F th, F a, F b, float t_max, float* t, Vec2* uv) {
+GLINT_HOT_INLINE int nearest_quad_lane(typename F::Mask ok, F th, F a, F b, float* t, Vec2* uv) {
     F lo(-quad_edge_margin), hi(1.0f + quad_edge_margin);
     typename F::Mask outside = (a < lo) | (a > hi) | (b < lo) | (b > hi);
-    int hits = (ok & ~outside).bits();
-    if (!hits) return -1;
-    int best = nearest_lane(hits, th, t_max, t);
+    typename F::Mask hit = ok & ~outside;
+    if (!hit.any()) return -1;
+    int best = nearest_lane(hit, th, t);
     *uv = Vec2(a[best], b[best]);
     return best;
 }
@@ -103,7 +103,7 @@ GLINT_HOT_INLINE int intersect_axis_quad_block(const QuadBlock& k, const Ray& ra
     F w = F::load(x.w);
     F a = w * (pick(x.a_x, x.a_y, offset.x, offset.y, offset.z) * F::load(x.a_coef));
     F b = w * (F::load(x.b_coef) * pick(x.b_x, x.b_y, offset.x, offset.y, offset.z));
-    return nearest_quad_lane(ok, th, a, b, t_max, t, uv);
+    return nearest_quad_lane(ok, th, a, b, t, uv);
 }
 
 /// The lane of the nearest quad of the block that the ray meets in (t_min, t_max), or -1, with its
@@ -129,7 +129,7 @@ GLINT_HOT_INLINE int intersect_quad_block(const QuadBlock& k, const Ray& ray, fl
     V offset = (o + th * d) - q;
     F a = dot(V::load(k.wx, k.wy, k.wz), cross(offset, V::load(k.vx, k.vy, k.vz)));
     F b = dot(V::load(k.wx, k.wy, k.wz), cross(V::load(k.ux, k.uy, k.uz), offset));
-    return nearest_quad_lane(ok, th, a, b, t_max, t, uv);
+    return nearest_quad_lane(ok, th, a, b, t, uv);
 }
 
 }  // namespace glint

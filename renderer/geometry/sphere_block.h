@@ -53,9 +53,9 @@ GLINT_HOT_INLINE int intersect_sphere_block(const SphereBlock& s, const Ray& ray
     F lo = select(swap, t1, t0), hi = select(swap, t0, t1);
     F tmin(t_min), tmax(t_max);
     typename F::Mask lo_ok = (lo > tmin) & (lo < tmax), hi_ok = (hi > tmin) & (hi < tmax);
-    int hits = (real & (lo_ok | hi_ok)).bits();
-    if (!hits) return -1;
-    return nearest_lane(hits, select(lo_ok, lo, hi), t_max, t);
+    typename F::Mask hit = real & (lo_ok | hi_ok);
+    if (!hit.any()) return -1;
+    return nearest_lane(hit, select(lo_ok, lo, hi), t);
 }
 
 }  // namespace glint

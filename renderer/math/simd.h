@@ -8,6 +8,7 @@
 
 #include <bit>
 #include <cstdint>
+#include <limits>
 
 /// For the small functions of the traversal's inner loop: with a kernel compiled per feature set, GCC's
 /// inlining budget runs out before them, and a call per node or leaf costs a tenth of the traversal.
@@ -85,6 +86,12 @@ inline Mask4 sign_mask(F4 a) { return _mm_castsi128_ps(_mm_srai_epi32(_mm_castps
 inline F4 max_or_second(F4 a, F4 b) { return _mm_max_ps(a.v, b.v); }
 /// min(a, b) that returns b when either is NaN: minps, the scalar `a < b ? a : b`.
 inline F4 min_or_second(F4 a, F4 b) { return _mm_min_ps(a.v, b.v); }
+/// The smallest lane, in every lane (NaN-free input).
+inline F4 min_in_every_lane(F4 a) {
+    __m128 m = _mm_min_ps(a.v, _mm_shuffle_ps(a.v, a.v, _MM_SHUFFLE(1, 0, 3, 2)));
+    return _mm_min_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(2, 3, 0, 1)));
+}
+inline float first_lane(F4 a) { return _mm_cvtss_f32(a.v); }
 /// Integer work on the lanes' bits, for warps that build floats in bits: the lanes truncated to int32
 /// (cvttps2dq, as static_cast<int> compiles), and 32-bit integer and, xor, add and left shift of bit patterns.
 inline F4 truncate_to_int(F4 a) { return _mm_castsi128_ps(_mm_cvttps_epi32(a.v)); }
@@ -173,6 +180,12 @@ inline F8 copysign(F8 magnitude, F8 sign) {
 inline Mask8 sign_mask(F8 a) { return _mm256_castsi256_ps(_mm256_srai_epi32(_mm256_castps_si256(a.v), 31)); }
 inline F8 max_or_second(F8 a, F8 b) { return _mm256_max_ps(a.v, b.v); }
 inline F8 min_or_second(F8 a, F8 b) { return _mm256_min_ps(a.v, b.v); }
+inline F8 min_in_every_lane(F8 a) {
+    __m256 m = _mm256_min_ps(a.v, _mm256_permute2f128_ps(a.v, a.v, 1));
+    m = _mm256_min_ps(m, _mm256_shuffle_ps(m, m, _MM_SHUFFLE(1, 0, 3, 2)));
+    return _mm256_min_ps(m, _mm256_shuffle_ps(m, m, _MM_SHUFFLE(2, 3, 0, 1)));
+}
+inline float first_lane(F8 a) { return _mm256_cvtss_f32(a.v); }
 inline F8 truncate_to_int(F8 a) { return _mm256_castsi256_ps(_mm256_cvttps_epi32(a.v)); }
 inline F8 bits_and(F8 a, F8 b) { return _mm256_and_ps(a.v, b.v); }
 inline F8 bits_xor(F8 a, F8 b) { return _mm256_xor_ps(a.v, b.v); }
@@ -227,6 +240,8 @@ struct F16 {
 };
 
 inline F16 select(Mask16 m, F16 a, F16 b) { return _mm512_mask_blend_ps(m.k, b.v, a.v); }
+inline F16 min_in_every_lane(F16 a) { return _mm512_set1_ps(_mm512_reduce_min_ps(a.v)); }
+inline float first_lane(F16 a) { return _mm512_cvtss_f32(a.v); }
 // The masked forms with every lane set: GCC 12 warns of the plain ones' undefined pass-through operand
 // (-Wmaybe-uninitialized), and compiles these to the same unmasked instruction.
 inline F16 sqrt(F16 a) { return _mm512_mask_sqrt_ps(a.v, 0xFFFF, a.v); }
@@ -260,20 +275,14 @@ using BundleF = WideF;
 #endif
 inline constexpr int bundle_width = BundleF::width;
 
-/// The lane with the smallest distance among the `hits` bits (all below `t_max`), the lowest lane on a tie,
-/// as a scalar loop over the lanes in order would choose; its distance in `t`. Precondition: hits != 0.
+/// The lane with the smallest distance among the lanes of `hits` (a mask, not empty), the lowest lane on a
+/// tie, as a scalar loop over the lanes in order would choose; its distance in `t`. Without a loop: the
+/// minimum in every lane, then the first lane that equals it, so that no branch depends on how many hit.
 template <class F>
-GLINT_HOT_INLINE int nearest_lane(int hits, F distance, float t_max, float* t) {
-    alignas(32) float d[F::width];
-    distance.store(d);
-    int best = -1;
-    float best_t = t_max;
-    for (; hits; hits &= hits - 1) {
-        int i = std::countr_zero(static_cast<unsigned>(hits));
-        if (d[i] < best_t) best_t = d[i], best = i;
-    }
-    *t = best_t;
-    return best;
+GLINT_HOT_INLINE int nearest_lane(typename F::Mask hits, F distance, float* t) {
+    const F nearest = min_in_every_lane(select(hits, distance, F(std::numeric_limits<float>::infinity())));
+    *t = first_lane(nearest);
+    return std::countr_zero(static_cast<unsigned>(((distance == nearest) & hits).bits()));
 }
 
 /// Three registers: F::width 3-vectors, structure of arrays.
