@@ -47,7 +47,7 @@ inline float component(const Vec3& v, int i) {
 }
 /// Sets component i of v to c, by a select per component rather than a store at a computed offset: callers
 /// read the whole vector next, and a load that spans a narrower store still on its way to the cache waits
-/// for it (a failed store-to-load forward, which cost cover's floor hits 15% of their shading's time).
+/// for it (a failed store-to-load forward: perf put 15% of cover's shading samples just after that load).
 inline void set_component(Vec3& v, int i, float c) {
     v.x = i == 0 ? c : v.x;
     v.y = i == 1 ? c : v.y;

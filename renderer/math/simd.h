@@ -278,6 +278,7 @@ inline constexpr int bundle_width = BundleF::width;
 /// The lane with the smallest distance among the lanes of `hits` (a mask, not empty), the lowest lane on a
 /// tie, as a scalar loop over the lanes in order would choose; its distance in `t`. Without a loop: the
 /// minimum in every lane, then the first lane that equals it, so that no branch depends on how many hit.
+/// (The other lanes count as +infinity; a hit lane's distance passed an ordered comparison, so it is no NaN.)
 template <class F>
 GLINT_HOT_INLINE int nearest_lane(typename F::Mask hits, F distance, float* t) {
     const F nearest = min_in_every_lane(select(hits, distance, F(std::numeric_limits<float>::infinity())));
