@@ -240,8 +240,6 @@ struct F16 {
 };
 
 inline F16 select(Mask16 m, F16 a, F16 b) { return _mm512_mask_blend_ps(m.k, b.v, a.v); }
-inline F16 min_in_every_lane(F16 a) { return _mm512_set1_ps(_mm512_reduce_min_ps(a.v)); }
-inline float first_lane(F16 a) { return _mm512_cvtss_f32(a.v); }
 // The masked forms with every lane set: GCC 12 warns of the plain ones' undefined pass-through operand
 // (-Wmaybe-uninitialized), and compiles these to the same unmasked instruction.
 inline F16 sqrt(F16 a) { return _mm512_mask_sqrt_ps(a.v, 0xFFFF, a.v); }
