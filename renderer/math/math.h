@@ -54,6 +54,14 @@ inline void set_component(Vec3& v, int i, float c) {
     v.z = i == 2 ? c : v.z;
 }
 inline float length_squared(Vec3 v) { return dot(v, v); }
+/// `a` where `take`, else `b`, in bit operations: GCC turns a plain `take ? a : b` in a loop back into a
+/// branch, which mispredicts where `take` is random (a scattered ray's plane hit).
+template <class T>
+    requires(sizeof(T) == 4)
+inline T select_bits(bool take, T a, T b) {
+    const uint32_t mask = 0u - static_cast<uint32_t>(take);
+    return std::bit_cast<T>((std::bit_cast<uint32_t>(a) & mask) | (std::bit_cast<uint32_t>(b) & ~mask));
+}
 /// v where `keep`, else -v (each sign bit flipped: exactly what negation gives, zeros and NaNs included),
 /// without a branch: for a normal turned to face a ray, a side that half the rays take at random.
 inline Vec3 negate_unless(bool keep, Vec3 v) {

@@ -130,23 +130,24 @@ Ray to_object(const InstancePrim& inst, const Ray& ray) {
 }
 
 GLINT_HOT_INLINE bool intersect_planes(const std::vector<PlanePrim>& planes, const Ray& ray, float t_min, float& t_max, Hit* hit) {
+    if (planes.empty()) return false;
     bool any = false;
+    uint32_t nearest = 0;
     for (uint32_t i = 0; i < planes.size(); ++i) {
         float t;
         const PlanePrim& plane = planes[i];
         const bool take = plane.axis >= 0 ? axis_plane_candidate(plane.plane, plane.axis, ray, t_min, t_max, &t)
                                           : plane_candidate(plane.plane, ray, t_min, t_max, &t);
-        // Taken in selects, not a branch: whether a scattered ray meets the floor is a coin toss, and the
-        // branch measured 1.05x slower on cover.
-        t_max = take ? t : t_max;
-        hit->t = take ? t : hit->t;
-        hit->instance = take ? plane_hit : hit->instance;
-        hit->prim = take ? i : hit->prim;
-        hit->uv = take ? Vec2(0.0f) : hit->uv;
-        hit->face = take ? uint8_t(0) : hit->face;
-        hit->kind = take ? SurfaceKind::planar : hit->kind;
+        // Taken in selects on registers, not a branch: whether a scattered ray meets the floor is a coin
+        // toss, and the branch measured 1.05x slower on cover.
+        t_max = select_bits(take, t, t_max);
+        nearest = select_bits(take, i, nearest);
         any |= take;
     }
+    // Written whole whether or not a plane was taken, so that no store waits on the test: the planes come
+    // first in every query, so the record holds nothing of this query yet, and a query that finds nothing
+    // leaves it unspecified (no caller reads the record of a miss).
+    hit->set(t_max, plane_hit, nearest, Vec2(0.0f), 0, SurfaceKind::planar);
     return any;
 }
 

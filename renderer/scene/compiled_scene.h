@@ -310,7 +310,7 @@ public:
     template <uint32_t K>
     float transmittance_kernel(const Ray& ray, float t_max, StartMedium start = {}) const;
     /// The nearest hit in (t_min, t_max) among the unbounded planes, which shortens t_max; for backends
-    /// that hold only the bounded primitives.
+    /// that hold only the bounded primitives. Without one, `hit` is left unspecified.
     bool intersect_planes(const Ray& ray, float t_min, float& t_max, Hit* hit) const;
     /// Closest intersection found by testing every primitive, without any BVH: the reference for tests.
     bool intersect_brute_force(const Ray& ray, float t_min, float t_max, Hit* hit) const;
