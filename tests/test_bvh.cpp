@@ -81,6 +81,65 @@ TEST(Bvh, SameNearestHitAsBruteForceOnRandomScenes) {
     EXPECT_GT(hits, 3000);  // a good share of the 10,000 rays hit something: the comparison is not vacuous
 }
 
+// Several unbounded planes, along the axes and along none, beside a few spheres: the nearest hit is the
+// nearest of each plane's own intersect_plane() and the spheres, the first plane on a tie, for the
+// one-ray, pair and any-hit queries. (The brute-force reference shares the planes' code with the BVH's
+// queries, so this checks that code against the one-plane test instead.)
+TEST(Planes, TheNearestOfSeveralIsEachPlanesOwnNearestHit) {
+    Scene s;
+    const uint32_t m = add_lambertian(s, Color(0.5f));
+    const Plane planes[] = {{Vec3(0, -2, 0), Vec3(0, 1, 0)},
+                            {Vec3(3, 0, 0), Vec3(-1, 0, 0)},
+                            {Vec3(0, 0, -4), normalize(Vec3(0.3f, 0.2f, 1.0f))},
+                            {Vec3(0, 5, 0), Vec3(0, -1, 0)},
+                            {Vec3(0, -2, 0), Vec3(0, 1, 0)}};  // the first again: ties go to the first
+    for (const Plane& p : planes) s.groups[0].objects.push_back({PlaneShape{DVec3(p.point), p.normal}, m});
+    for (int i = 0; i < 4; ++i) s.groups[0].objects.push_back({SphereShape{DVec3(-2.0 + 1.5 * i, 0, 0), 0.5, std::nullopt}, m});
+    CompiledScene c = compile_ok(s);
+    ASSERT_EQ(c.planes.size(), 5u);
+    Rng rng(5, 3);
+    int plane_hits[5] = {}, sphere_hits = 0;
+    for (int i = 0; i < 4000; ++i) {
+        Ray r[2];
+        for (Ray& ray : r) {
+            ray.origin = random_vec(rng, -1.9f, 2.9f);
+            ray.direction = sample_uniform_sphere(Vec2(rng.next_float(), rng.next_float()));
+        }
+        Hit want[2];
+        bool want_any[2] = {false, false};
+        for (int k = 0; k < 2; ++k) {
+            float t_max = infinity, t;
+            for (uint32_t j = 0; j < 5; ++j)
+                if (intersect_plane(planes[j], r[k], 0.0f, t_max, &t)) {
+                    t_max = t, want_any[k] = true;
+                    want[k].t = t, want[k].instance = plane_hit, want[k].prim = j;
+                }
+            Hit sphere;
+            if (c.intersect_brute_force(r[k], 0.0f, infinity, &sphere) && sphere.instance != plane_hit && sphere.t < t_max)
+                want[k] = sphere, want_any[k] = true;
+        }
+        Hit one, pair[2];
+        const int found = c.intersect_pair_kernel<0>(r[0], &pair[0], r[1], &pair[1]);
+        for (int k = 0; k < 2; ++k) {
+            ASSERT_TRUE(want_any[k]) << i;  // every ray starts between the planes
+            ASSERT_TRUE(c.intersect(r[k], 0.0f, infinity, &one)) << i;
+            ASSERT_TRUE((found >> k) & 1) << i;
+            for (const Hit* h : {&one, &pair[k]}) {
+                EXPECT_EQ(h->t, want[k].t) << i;
+                EXPECT_EQ(h->instance, want[k].instance) << i;
+                EXPECT_EQ(h->prim, want[k].prim) << i;
+            }
+            EXPECT_TRUE(c.occluded(r[k], want[k].t * 1.001f)) << i;
+            EXPECT_FALSE(c.occluded(r[k], want[k].t * 0.999f)) << i;
+            if (want[k].instance == plane_hit) ++plane_hits[want[k].prim];
+            else ++sphere_hits;
+        }
+    }
+    for (int j = 0; j < 4; ++j) EXPECT_GT(plane_hits[j], 300) << j;  // each plane nearest for many rays
+    EXPECT_EQ(plane_hits[4], 0);  // the copy of the first never wins its ties
+    EXPECT_GT(sphere_hits, 300);
+}
+
 TEST(Bvh, LeavesCoverEveryItemOnceAndBoundsContainChildren) {
     Rng rng(5, 5);
     std::vector<Aabb> boxes;

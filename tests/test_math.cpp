@@ -216,6 +216,18 @@ TEST(Math, NegateUnlessFlipsEverySignBitOrNone) {
     }
 }
 
+TEST(Math, SelectBitsTakesEveryBitOfTheChosenValue) {
+    const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+    const float values[] = {1.5f, -0.0f, 0.0f, inf, -nan, 3e-45f};
+    for (float a : values)
+        for (float b : values) {
+            EXPECT_EQ(std::bit_cast<uint32_t>(select_bits(true, a, b)), std::bit_cast<uint32_t>(a));
+            EXPECT_EQ(std::bit_cast<uint32_t>(select_bits(false, a, b)), std::bit_cast<uint32_t>(b));
+        }
+    EXPECT_EQ(select_bits(true, 7u, 0xffffffffu), 7u);
+    EXPECT_EQ(select_bits(false, 7u, 0xffffffffu), 0xffffffffu);
+}
+
 // LambertianLanes computes, per lane, the Lambertian direction safe_normalize(n + sample_uniform_sphere(u), n)
 // and offset_ray_origin() bit for bit, with the quarter turns of u.y, the poles of u.x (where n + the sample
 // can vanish and the normal stands in), normals along the axes and error bounds of zero.
