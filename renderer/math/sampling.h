@@ -31,9 +31,9 @@ inline Vec2 cos_sin_turn(float u) {
     // k quarter turns: (c, s) -> (-s, c) -> (-c, -s) -> (s, -c): a swap for odd k, then the x sign flipped
     // for k = 1, 2 and the y sign for k = 2, 3. In bits, not branches: k is as random as u, and each branch
     // on it missed its prediction every other scatter.
-    uint32_t swap = 0u - (k & 1u);
+    const bool swap = (k & 1u) != 0;
     uint32_t c = std::bit_cast<uint32_t>(cs.x), s = std::bit_cast<uint32_t>(cs.y);
-    uint32_t x = (c & ~swap) | (s & swap), y = (s & ~swap) | (c & swap);
+    uint32_t x = select_bits(swap, s, c), y = select_bits(swap, c, s);
     x ^= ((k + 1u) & 2u) << 30;
     y ^= (k & 2u) << 30;
     return Vec2(std::bit_cast<float>(x), std::bit_cast<float>(y));
@@ -55,14 +55,11 @@ inline Vec2 sample_uniform_disk(Vec2 u) {
     Vec2 o = 2.0f * u - Vec2(1.0f);
     if (o.x == 0.0f && o.y == 0.0f) return Vec2(0.0f);
     // The larger coordinate r and the other one, chosen in bits: which is larger is a coin toss per sample.
-    uint32_t x_major = 0u - static_cast<uint32_t>(std::fabs(o.x) > std::fabs(o.y));
-    auto pick = [](uint32_t mask, float a, float b) {
-        return std::bit_cast<float>((std::bit_cast<uint32_t>(a) & mask) | (std::bit_cast<uint32_t>(b) & ~mask));
-    };
-    float r = pick(x_major, o.x, o.y), other = pick(x_major, o.y, o.x);
+    const bool x_major = std::fabs(o.x) > std::fabs(o.y);
+    float r = select_bits(x_major, o.x, o.y), other = select_bits(x_major, o.y, o.x);
     Vec2 cs = cos_sin_small((pi / 4.0f) * (other / r));
     // (r cos, r sin) when x is the larger, else (r sin, r cos).
-    return Vec2(r * pick(x_major, cs.x, cs.y), r * pick(x_major, cs.y, cs.x));
+    return Vec2(r * select_bits(x_major, cs.x, cs.y), r * select_bits(x_major, cs.y, cs.x));
 }
 
 }  // namespace glint

@@ -280,9 +280,10 @@ public:
         // read (at index 0 for the other kind), since which a ray meets is random and GCC turns the
         // conditional forms into branches.
         const auto i = static_cast<uint32_t>(h.item[lane]);
-        const uint32_t box = 0u - static_cast<uint32_t>(i >= simd_width);  // all ones for a box
+        const bool is_box = i >= simd_width;
+        const uint32_t box = 0u - static_cast<uint32_t>(is_box);  // all ones for a box
         const uint32_t qi = i & ~box, bi = (i - simd_width) & box;
-        auto pick = [box](uint32_t quad_value, uint32_t box_value) { return (quad_value & ~box) | (box_value & box); };
+        auto pick = [is_box](uint32_t quad_value, uint32_t box_value) { return select_bits(is_box, box_value, quad_value); };
         auto quad_only = [box](float v) { return std::bit_cast<float>(std::bit_cast<uint32_t>(v) & ~box); };
         auto box_only = [box](float v) { return std::bit_cast<float>(std::bit_cast<uint32_t>(v) & box); };  // +0 for a quad
         constexpr SurfaceKind kinds[2] = {SurfaceKind::planar, SurfaceKind::closed};
