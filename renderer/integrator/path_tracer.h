@@ -28,7 +28,7 @@ struct PathStats {
 ///   heuristic. Paths longer than three segments continue by Russian roulette on their throughput. Both
 ///   converge to the same image; without lights nee is the books' estimator, with no roulette. That keeps
 ///   the books' images exact and is also the faster to a given noise: in the cover, whose paths end in a
-///   bright sky, the same roulette measured 1.57x the variance for 1.22x less time, while with light
+///   bright sky, the same roulette measured 1.57x the variance in 1/1.22 of the time, while with light
 ///   sampling in the Cornell box it measured 1.95x the efficiency (docs/bench/README.md, twenty-fourth
 ///   session).
 enum class Integrator : uint8_t { books, nee };
