@@ -547,14 +547,14 @@ TEST(RayPackets, SameHitsAsOneRayAtATimeBitForBit) {
         Aabb bounds = c.tlas.bounds;
         Vec3 size = bounds.upper - bounds.lower;
         Rng rng(seed, 23);
-        for (int round = 0; round < 8000 / simd_width; ++round) {  // 8000 rays a scene, whatever the width
+        for (int round = 0; round < 8000 / lane_width; ++round) {  // 8000 rays a scene, whatever the width
             RayPacket packet;
-            Ray rays[simd_width];
-            for (int lane = 0; lane < simd_width; ++lane) {
+            Ray rays[lane_width];
+            for (int lane = 0; lane < lane_width; ++lane) {
                 Ray& r = rays[lane];
                 Vec3 u(rng.next_float(), rng.next_float(), rng.next_float());
                 r.origin = bounds.lower - 0.1f * size + 1.2f * size * u;
-                int kind = (round * simd_width + lane) % 4;
+                int kind = (round * lane_width + lane) % 4;
                 if (kind == 0) {
                     r.direction = sample_uniform_sphere(Vec2(rng.next_float(), rng.next_float()));
                 } else if (kind == 1) {  // at a box's corner or along its edge
@@ -582,10 +582,10 @@ TEST(RayPackets, SameHitsAsOneRayAtATimeBitForBit) {
                 }
                 packet.set(lane, r);
             }
-            Hit hits[simd_width];
+            Hit hits[lane_width];
             int found = c.intersect_packet(packet, hits);
-            float nearest[simd_width];
-            for (int lane = 0; lane < simd_width; ++lane) {
+            float nearest[lane_width];
+            for (int lane = 0; lane < lane_width; ++lane) {
                 Hit alone;
                 bool hit = c.intersect_kernel<kernel_feature::emission | kernel_feature::transforms>(rays[lane], 0.0f, infinity, &alone);
                 ASSERT_EQ(hit, ((found >> lane) & 1) != 0) << "seed " << seed << " round " << round << " lane " << lane;
@@ -605,8 +605,8 @@ TEST(RayPackets, SameHitsAsOneRayAtATimeBitForBit) {
             }
             // Shadow rays: occluded_packet against the one-ray transmittance, for limits at the nearest hit
             // (which does not block: the interval is open), an ulp either side of it, short of it, beyond it.
-            alignas(32) float t_max[simd_width];
-            for (int lane = 0; lane < simd_width; ++lane) {
+            alignas(lane_align) float t_max[lane_width];
+            for (int lane = 0; lane < lane_width; ++lane) {
                 float t = nearest[lane];
                 switch ((round + lane) % 5) {
                     case 0: t_max[lane] = t; break;
@@ -617,7 +617,7 @@ TEST(RayPackets, SameHitsAsOneRayAtATimeBitForBit) {
                 }
             }
             int blocked = c.occluded_packet(packet, t_max);
-            for (int lane = 0; lane < simd_width; ++lane) {
+            for (int lane = 0; lane < lane_width; ++lane) {
                 float alone = c.transmittance_kernel<kernel_feature::emission | kernel_feature::transforms>(rays[lane], t_max[lane]);
                 ASSERT_TRUE(alone == 0.0f || alone == 1.0f);
                 ASSERT_EQ(alone == 0.0f, ((blocked >> lane) & 1) != 0)

@@ -236,10 +236,10 @@ TEST(WideSampling, LambertianLanesScatterAndSpawnAsTheScalarCode) {
     int fallbacks = 0;
     for (int round = 0; round < 2000; ++round) {
         LambertianLanes lanes{};
-        Vec3 n[simd_width], p[simd_width], e[simd_width];
-        Vec2 u[simd_width];
-        for (int lane = 0; lane < simd_width; ++lane) {
-            int kind = (round * simd_width + lane) % 5;
+        Vec3 n[lane_width], p[lane_width], e[lane_width];
+        Vec2 u[lane_width];
+        for (int lane = 0; lane < lane_width; ++lane) {
+            int kind = (round * lane_width + lane) % 5;
             n[lane] = sample_uniform_sphere(Vec2(rng.next_float(), rng.next_float()));
             if (kind == 1 || kind == 2) {  // an axis, with signed zeros elsewhere
                 n[lane] = Vec3(0.0f);
@@ -257,7 +257,7 @@ TEST(WideSampling, LambertianLanesScatterAndSpawnAsTheScalarCode) {
             lanes.set(lane, n[lane], p[lane], e[lane], u[lane]);
         }
         lanes.scatter_and_spawn();
-        for (int lane = 0; lane < simd_width; ++lane) {
+        for (int lane = 0; lane < lane_width; ++lane) {
             Vec3 d = n[lane] + sample_uniform_sphere(u[lane]);
             Vec3 direction = safe_normalize(d, n[lane]);
             fallbacks += length_squared(d) <= 1e-30f;
@@ -274,7 +274,7 @@ TEST(WideSampling, LambertianLanesScatterAndSpawnAsTheScalarCode) {
 template <class F>
 void check_lookup() {
     constexpr int w = F::width;
-    alignas(32) float table[w], index[w], out[w];
+    alignas(64) float table[w], index[w], out[w];
     for (int i = 0; i < w; ++i) table[i] = 1.5f * static_cast<float>(i) - 2.0f;
     for (int round = 0; round < 3; ++round) {
         for (int i = 0; i < w; ++i) index[i] = std::bit_cast<float>(static_cast<int32_t>((i * 5 + round * 3) % w + round * w * 4));
@@ -288,4 +288,5 @@ void check_lookup() {
 TEST(Math, LookupReadsATableByEachLanesIndex) {
     check_lookup<F4>();
     check_lookup<WideF>();
+    check_lookup<LaneF>();
 }

@@ -86,7 +86,7 @@ GLINT_HOT_INLINE int intersect_axis_quad_block(const QuadBlock& k, const Ray& ra
     using V = V3<F>;
     using Mask = typename F::Mask;
     const QuadBlock::Axis& x = k.axis;
-    auto mask = [](const float* m) { return Mask(F::load(m).v); };
+    auto mask = [](const float* m) { return as_mask(F::load(m)); };
     auto pick = [&](const float* on_x, const float* on_y, F a, F b, F c) { return select(mask(on_x), a, select(mask(on_y), b, c)); };
     V d = V::broadcast(ray.direction.x, ray.direction.y, ray.direction.z);
     V o = V::broadcast(ray.origin.x, ray.origin.y, ray.origin.z);

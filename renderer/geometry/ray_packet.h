@@ -1,5 +1,5 @@
 #pragma once
-// simd_width rays side by side, one a lane, tested together against primitives one at a time: the other way
+// lane_width rays side by side, one a lane, tested together against primitives one at a time: the other way
 // round from the BVH's blocks, which test one ray against simd_width primitives. It pays where every ray
 // meets the same few primitives (a room of quads and a few boxes), so that no traversal separates the rays.
 
@@ -15,8 +15,8 @@
 namespace glint {
 
 /// The rays of a packet, structure of arrays.
-struct alignas(32) RayPacket {
-    float ox[simd_width], oy[simd_width], oz[simd_width], dx[simd_width], dy[simd_width], dz[simd_width];
+struct alignas(lane_align) RayPacket {
+    float ox[lane_width], oy[lane_width], oz[lane_width], dx[lane_width], dy[lane_width], dz[lane_width];
     void set(int lane, const Ray& r) {
         ox[lane] = r.origin.x, oy[lane] = r.origin.y, oz[lane] = r.origin.z;
         dx[lane] = r.direction.x, dy[lane] = r.direction.y, dz[lane] = r.direction.z;
@@ -51,13 +51,13 @@ struct PacketQuad {
 /// The nearest hit so far of each ray of a packet: distance, what was hit (an owner's index, -1 for
 /// nothing), quad coordinates and box face.
 struct PacketHits {
-    WideF t, item, a, b, face;
+    LaneF t, item, a, b, face;
 };
 
 /// PacketHits stored, a float per lane: what a caller reads lane by lane (CompiledScene::packet_hit) or
 /// loads back into registers.
-struct alignas(32) PacketHitLanes {
-    float t[simd_width], item[simd_width], a[simd_width], b[simd_width], face[simd_width];
+struct alignas(lane_align) PacketHitLanes {
+    float t[lane_width], item[lane_width], a[lane_width], b[lane_width], face[lane_width];
 };
 
 /// Narrows each lane's nearest hit by quad `q` in (0, hits.t), computing for every lane exactly what
@@ -66,9 +66,9 @@ struct alignas(32) PacketHitLanes {
 /// earlier hit, as a block's lowest lane wins one. The quad's axes (q.axis, q.a_axis, q.b_axis) are the
 /// template's: each component read is a register, not an index into them.
 template <int axis, int a_axis, int b_axis>
-GLINT_HOT_INLINE void intersect_packet_quad(const PacketQuad& q, const V3<WideF>& o, const V3<WideF>& d,
-                                            WideF parallel_bound, float item, PacketHits& hits) {
-    using F = WideF;
+GLINT_HOT_INLINE void intersect_packet_quad(const PacketQuad& q, const V3<LaneF>& o, const V3<LaneF>& d,
+                                            LaneF parallel_bound, float item, PacketHits& hits) {
+    using F = LaneF;
     using Mask = typename F::Mask;
     auto pick = [](const V3<F>& v, int c) { return c == 0 ? v.x : c == 1 ? v.y : v.z; };
     F n(q.n);
@@ -93,8 +93,8 @@ GLINT_HOT_INLINE void intersect_packet_quad(const PacketQuad& q, const V3<WideF>
 
 /// intersect_packet_quad for any quad: one of the six orders of axes, chosen by a jump that repeats from
 /// packet to packet (a room's quads come in the same order each time).
-GLINT_HOT_INLINE void intersect_packet_quad(const PacketQuad& q, const V3<WideF>& o, const V3<WideF>& d,
-                                            WideF parallel_bound, float item, PacketHits& hits) {
+GLINT_HOT_INLINE void intersect_packet_quad(const PacketQuad& q, const V3<LaneF>& o, const V3<LaneF>& d,
+                                            LaneF parallel_bound, float item, PacketHits& hits) {
     switch (q.axis * 3 + q.a_axis) {
         case 0 * 3 + 1: return intersect_packet_quad<0, 1, 2>(q, o, d, parallel_bound, item, hits);
         case 0 * 3 + 2: return intersect_packet_quad<0, 2, 1>(q, o, d, parallel_bound, item, hits);
@@ -107,9 +107,9 @@ GLINT_HOT_INLINE void intersect_packet_quad(const PacketQuad& q, const V3<WideF>
 
 /// Narrows each lane's nearest hit by lane `box` of `k`, tested against `t_max` (the distances the room's
 /// quads left): for every lane exactly what intersect_oriented_box_block() computes for the ray and that box.
-GLINT_HOT_INLINE void intersect_packet_oriented_box(const OrientedBoxBlock& k, int box, const V3<WideF>& o,
-                                                    const V3<WideF>& d, WideF t_max, float item, PacketHits& hits) {
-    using F = WideF;
+GLINT_HOT_INLINE void intersect_packet_oriented_box(const OrientedBoxBlock& k, int box, const V3<LaneF>& o,
+                                                    const V3<LaneF>& d, LaneF t_max, float item, PacketHits& hits) {
+    using F = LaneF;
     using Mask = typename F::Mask;
     F origin[3], direction[3];
     for (int r = 0; r < 3; ++r) {

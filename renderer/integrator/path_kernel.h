@@ -517,7 +517,7 @@ void trace_stream_of(const CompiledScene& scene, Intersect&& intersect, const Sa
 }
 
 /// Next-event estimation's paths (NeePath) for a stream's items in a scene that intersect_packet() serves
-/// (packet_ready()), simd_width of them at a time, one a lane of a packet: each segment finds all their hits
+/// (packet_ready()), lane_width of them at a time, one a lane of a packet: each segment finds all their hits
 /// in one query, then shades and scatters them one by one, their shadow rays tested together in one
 /// occluded_packet query, and a finished path's lane takes the next item at once. (The books' estimator has
 /// its own loop there, trace_stream_room.) Each path draws the numbers it would alone and meets the same
@@ -525,7 +525,7 @@ void trace_stream_of(const CompiledScene& scene, Intersect&& intersect, const Sa
 template <class Path>
 void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream, int64_t begin, int64_t end, int max_depth,
                          PathStats* stats, Color* out) {
-    constexpr int W = simd_width;
+    constexpr int W = lane_width;
     const int n = static_cast<int>(end - begin);
     TextureResources resources = scene.texture_resources();
     CameraRayQueue<> camera(stream, begin, end);
@@ -536,7 +536,7 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
     RayPacket rays{};  // lanes without a path hold zeros: whatever they compute is never read
     DeferredShadow shadow[W];
     RayPacket shadow_rays{};
-    alignas(32) float shadow_t_max[W] = {};
+    alignas(lane_align) float shadow_t_max[W] = {};
     PacketHitLanes hits;
     // The shading points of the hits RoomLanes shades, in its rows (the direction and spawn columns unused).
     const RoomLanes room = RoomLanes::of(scene);
@@ -558,8 +558,8 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
             rays.set(lane, path[lane].ray);
         }
         const int found = scene.nearest_packet_hits(rays, &hits);
-        WideF index;
-        typename WideF::Mask quad_mask, box_mask;
+        LaneF index;
+        typename LaneF::Mask quad_mask, box_mask;
         room.classify(hits, &index, &quad_mask, &box_mask);
         const int on_box = box_mask.bits() & active;
         const int shaded = (quad_mask.bits() & active) | on_box;
@@ -612,7 +612,7 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
 }
 
 /// The books' paths (BooksPath) for a stream's items in a scene that intersect_packet() serves
-/// (packet_ready()), simd_width of them at a time as trace_stream_packet steps NeePath's, with the commonest
+/// (packet_ready()), lane_width of them at a time as trace_stream_packet steps NeePath's, with the commonest
 /// steps of a room in registers (room_lanes.h): a lane whose ray meets a quad or a box of the room that
 /// RoomLanes shades (Lambertian, a solid colour) is shaded, scattered, spawned and weighted a register at a
 /// time, its ray and throughput kept in the packet's lanes rather than in its BooksPath; only its two
@@ -625,9 +625,9 @@ template <uint32_t K>
 void trace_stream_room(const CompiledScene& scene, const SampleStream& stream, int64_t begin, int64_t end, int max_depth,
                        PathStats* stats, Color* out) {
     using Path = BooksPath<K>;
-    using F = WideF;
+    using F = LaneF;
     using Mask = typename F::Mask;
-    constexpr int W = simd_width;
+    constexpr int W = lane_width;
     const int n = static_cast<int>(end - begin);
     TextureResources resources = scene.texture_resources();
     CameraRayQueue<> camera(stream, begin, end);
@@ -638,7 +638,7 @@ void trace_stream_room(const CompiledScene& scene, const SampleStream& stream, i
     int item[W];
     // Each lane's ray and throughput: here, not in path[lane] (which holds them only during its own steps).
     RayPacket rays{};
-    alignas(32) float throughput[3][W] = {};
+    alignas(lane_align) float throughput[3][W] = {};
     LambertianLanes lanes{};
     DeferredLambertian deferred[W];
     PacketHitLanes hits;

@@ -12,12 +12,12 @@ namespace glint {
 
 /// The room's quads (CompiledScene::packet_quads) and boxes (CompiledScene::oriented_boxes) as tables of
 /// one register each, read per lane by the hit's item (PacketHitLanes::item: quad i is item i, box b item
-/// simd_width + b, so that the item's low bits index either table): what shading a hit there reads, the
+/// lane_width + b, so that the item's low bits index either table): what shading a hit there reads, the
 /// colour a Lambertian scatter multiplies by, and whether the lane is shaded here at all (a Lambertian
 /// material with a solid texture, on an axis-aligned quad of the identity instance or a box of a
 /// transformed one: the cases of shading_point_room() and shading_point_kernel() computed below).
-struct alignas(32) RoomLanes {
-    static constexpr int W = simd_width;
+struct alignas(lane_align) RoomLanes {
+    static constexpr int W = lane_width;
     // Quads: corner, edges, unit normal, the axes quad_surface_point()'s bound spans.
     float qx[W], qy[W], qz[W], ux[W], uy[W], uz[W], vx[W], vy[W], vz[W];
     float nx[W], ny[W], nz[W], sx[W], sy[W], sz[W];
@@ -95,22 +95,22 @@ struct alignas(32) RoomLanes {
 
     /// Which lanes' hits (found by nearest_packet_hits) are shaded here, on a quad and on a box, with every
     /// lane's item as an int32 index into the tables.
-    GLINT_HOT_INLINE void classify(const PacketHitLanes& hits, WideF* index, WideF::Mask* quad, WideF::Mask* box) const {
-        using F = WideF;
+    GLINT_HOT_INLINE void classify(const PacketHitLanes& hits, LaneF* index, LaneF::Mask* quad, LaneF::Mask* box) const {
+        using F = LaneF;
         using M = typename F::Mask;
         F item = F::load(hits.item);
         *index = truncate_to_int(item);
         M on_quad = (item >= F(0.0f)) & (item < F(static_cast<float>(W))), on_box = item >= F(static_cast<float>(W));
-        *quad = on_quad & M(lookup(F::load(quad_shaded), *index).v);
-        *box = on_box & M(lookup(F::load(box_shaded), *index).v);
+        *quad = on_quad & as_mask(lookup(F::load(quad_shaded), *index));
+        *box = on_box & as_mask(lookup(F::load(box_shaded), *index));
     }
 
     /// For the lanes `quad` and `box`: the shading point of the hit (the point re-projected onto the surface,
     /// its error bound, the normal turned to face the ray) into those lanes' rows of `lanes`, the others
     /// keeping theirs. Returns the lanes whose ray arrived on the front side (ShadingPoint::front_face).
-    GLINT_HOT_INLINE WideF::Mask shade(const RayPacket& rays, const PacketHitLanes& hits, WideF index, WideF::Mask quad,
-                                       WideF::Mask box, bool any_box, LambertianLanes& lanes) const {
-        using F = WideF;
+    GLINT_HOT_INLINE LaneF::Mask shade(const RayPacket& rays, const PacketHitLanes& hits, LaneF index, LaneF::Mask quad,
+                                       LaneF::Mask box, bool any_box, LambertianLanes& lanes) const {
+        using F = LaneF;
         using V = V3<F>;
         auto at = [index](const float* table) { return lookup(F::load(table), index); };
         const V d = V::load(rays.dx, rays.dy, rays.dz);
@@ -145,9 +145,9 @@ struct alignas(32) RoomLanes {
     /// in object space (box_surface_point), taken to world space with its error bound (Transform::point,
     /// rounding_error_seen_from), kept inside its face by that error and taken to world space again; the
     /// face's world normal from the table.
-    GLINT_HOT_INLINE void shade_box(const RayPacket& rays, const PacketHitLanes& hits, WideF index, WideF::Mask box, V3<WideF>& p_world,
-                                    V3<WideF>& error, V3<WideF>& normal) const {
-        using F = WideF;
+    GLINT_HOT_INLINE void shade_box(const RayPacket& rays, const PacketHitLanes& hits, LaneF index, LaneF::Mask box, V3<LaneF>& p_world,
+                                    V3<LaneF>& error, V3<LaneF>& normal) const {
+        using F = LaneF;
         using M = typename F::Mask;
         auto at = [index](const float* table) { return lookup(F::load(table), index); };
         // Matrix [column * 3 + row] times vector, summed as glm does: (m0 x + m1 y) + m2 z per row.
@@ -202,9 +202,9 @@ struct alignas(32) RoomLanes {
     /// surface's colour, and the packet's rays turned into the new ones. Returns in bits the lanes whose
     /// throughput is now zero in every channel (their paths end), and in `outward` those whose new ray
     /// leaves through the outer side ((dot(direction, n) > 0) == front_face, as SelfHitTracker::on_leave).
-    GLINT_HOT_INLINE int weigh_and_turn(const LambertianLanes& lanes, WideF index, WideF::Mask quad, WideF::Mask box, WideF::Mask front,
+    GLINT_HOT_INLINE int weigh_and_turn(const LambertianLanes& lanes, LaneF index, LaneF::Mask quad, LaneF::Mask box, LaneF::Mask front,
                                         float (*throughput)[W], RayPacket& rays, int* outward) const {
-        using F = WideF;
+        using F = LaneF;
         typename F::Mask shaded = quad | box;
         auto put = [shaded](float* row, F value) { select(shaded, value, F::load(row)).store(row); };
         F channel[3];

@@ -7,6 +7,7 @@
 #include <immintrin.h>
 
 #include <bit>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 
@@ -82,6 +83,8 @@ inline F4 copysign(F4 magnitude, F4 sign) {
 }
 /// Lanes whose sign bit is set (std::signbit per lane: -0 and negative NaNs included).
 inline Mask4 sign_mask(F4 a) { return _mm_castsi128_ps(_mm_srai_epi32(_mm_castps_si128(a.v), 31)); }
+/// A mask from lanes of all-ones or zero bits (a table of flags).
+inline Mask4 as_mask(F4 a) { return a.v; }
 /// max(a, b) that returns b when either is NaN: maxps, the scalar `a > b ? a : b`.
 inline F4 max_or_second(F4 a, F4 b) { return _mm_max_ps(a.v, b.v); }
 /// min(a, b) that returns b when either is NaN: minps, the scalar `a < b ? a : b`.
@@ -178,6 +181,7 @@ inline F8 copysign(F8 magnitude, F8 sign) {
     return _mm256_or_ps(_mm256_andnot_ps(s, magnitude.v), _mm256_and_ps(s, sign.v));
 }
 inline Mask8 sign_mask(F8 a) { return _mm256_castsi256_ps(_mm256_srai_epi32(_mm256_castps_si256(a.v), 31)); }
+inline Mask8 as_mask(F8 a) { return a.v; }
 inline F8 max_or_second(F8 a, F8 b) { return _mm256_max_ps(a.v, b.v); }
 inline F8 min_or_second(F8 a, F8 b) { return _mm256_min_ps(a.v, b.v); }
 inline F8 min_in_every_lane(F8 a) {
@@ -222,6 +226,7 @@ struct F16 {
     F16() = default;
     F16(__m512 x) : v(x) {}
     explicit F16(float x) : v(_mm512_set1_ps(x)) {}
+    static F16 int_splat(int32_t x) { return _mm512_castsi512_ps(_mm512_set1_epi32(x)); }
     static F16 load(const float* p) { return _mm512_load_ps(p); }  ///< p 64-byte aligned
     void store(float* p) const { _mm512_store_ps(p, v); }  ///< p 64-byte aligned
 
@@ -253,6 +258,24 @@ inline F16 copysign(F16 magnitude, F16 sign) {
 }
 /// The lanes whose sign bit is set.
 inline Mask16 sign_mask(F16 a) { return _mm512_cmplt_epi32_mask(_mm512_castps_si512(a.v), _mm512_setzero_si512()); }
+/// A mask from lanes of all-ones or zero bits (a table of flags).
+inline Mask16 as_mask(F16 a) { return _mm512_test_epi32_mask(_mm512_castps_si512(a.v), _mm512_castps_si512(a.v)); }
+inline F16 max_or_second(F16 a, F16 b) { return _mm512_mask_max_ps(a.v, 0xFFFF, a.v, b.v); }
+inline F16 min_or_second(F16 a, F16 b) { return _mm512_mask_min_ps(a.v, 0xFFFF, a.v, b.v); }
+inline F16 truncate_to_int(F16 a) { return _mm512_castsi512_ps(_mm512_mask_cvttps_epi32(_mm512_castps_si512(a.v), 0xFFFF, a.v)); }
+inline F16 bits_and(F16 a, F16 b) { return _mm512_castsi512_ps(_mm512_and_si512(_mm512_castps_si512(a.v), _mm512_castps_si512(b.v))); }
+inline F16 bits_xor(F16 a, F16 b) { return _mm512_castsi512_ps(_mm512_xor_si512(_mm512_castps_si512(a.v), _mm512_castps_si512(b.v))); }
+inline F16 int_add(F16 a, F16 b) { return _mm512_castsi512_ps(_mm512_add_epi32(_mm512_castps_si512(a.v), _mm512_castps_si512(b.v))); }
+inline Mask16 int_equal(F16 a, F16 b) { return _mm512_cmpeq_epi32_mask(_mm512_castps_si512(a.v), _mm512_castps_si512(b.v)); }
+template <int n>
+inline F16 int_shift_left(F16 a) {
+    const __m512i x = _mm512_castps_si512(a.v);
+    return _mm512_castsi512_ps(_mm512_mask_slli_epi32(x, 0xFFFF, x, n));
+}
+inline F16 lookup(F16 table, F16 index) { return _mm512_mask_permutexvar_ps(table.v, 0xFFFF, _mm512_castps_si512(index.v), table.v); }
+inline F16 gather(const float* base, F16 index) {
+    return _mm512_mask_i32gather_ps(index.v, 0xFFFF, _mm512_castps_si512(index.v), base, 4);
+}
 #endif
 
 /// The widest register this build has: F8 with AVX2, else F4 (GLINT_FORCE_BVH4 keeps F4 on AVX2, to measure
@@ -263,6 +286,17 @@ using WideF = F8;
 using WideF = F4;
 #endif
 inline constexpr int simd_width = WideF::width;
+
+/// The register of the code that runs a path or a ray a lane against the same primitives (ray packets, the
+/// room's lanes): F16 where the build may use AVX-512, else WideF. Independent of the BVH's width, which
+/// is one ray against simd_width children or items.
+#if defined(__AVX512F__) && defined(__AVX2__) && !defined(GLINT_FORCE_BVH4) && !defined(GLINT_NARROW_LANES)
+using LaneF = F16;
+#else
+using LaneF = WideF;
+#endif
+inline constexpr int lane_width = LaneF::width;
+inline constexpr std::size_t lane_align = sizeof(LaneF) > 32 ? sizeof(LaneF) : 32;
 
 /// The register a bundle of rays is traced in (CompiledScene::intersect_bundle_kernel), a ray a lane: F16
 /// where the build may use AVX-512 (a pixel's sixteen samples for about the cost of eight), else WideF.

@@ -34,14 +34,14 @@ GLINT_HOT_INLINE void cos_sin_turn_wide(F u, F& cos_out, F& sin_out) {
 
 /// Paths at Lambertian surfaces, structure of arrays: per lane the unit normal facing the incoming ray, the
 /// point and its error bound, and the two numbers drawn for the direction (PathSampler::get2d).
-struct alignas(32) LambertianLanes {
-    float nx[simd_width], ny[simd_width], nz[simd_width];
-    float px[simd_width], py[simd_width], pz[simd_width];
-    float ex[simd_width], ey[simd_width], ez[simd_width];
-    float ux[simd_width], uy[simd_width];
+struct alignas(lane_align) LambertianLanes {
+    float nx[lane_width], ny[lane_width], nz[lane_width];
+    float px[lane_width], py[lane_width], pz[lane_width];
+    float ex[lane_width], ey[lane_width], ez[lane_width];
+    float ux[lane_width], uy[lane_width];
     /// What each lane turns into: the new ray's unit direction and its origin.
-    float dx[simd_width], dy[simd_width], dz[simd_width];
-    float ox[simd_width], oy[simd_width], oz[simd_width];
+    float dx[lane_width], dy[lane_width], dz[lane_width];
+    float ox[lane_width], oy[lane_width], oz[lane_width];
 
     void set(int lane, Vec3 n, Vec3 p, Vec3 error, Vec2 u) {
         nx[lane] = n.x, ny[lane] = n.y, nz[lane] = n.z;
@@ -58,7 +58,7 @@ struct alignas(32) LambertianLanes {
     /// For every lane: the direction safe_normalize(n + sample_uniform_sphere(u), n), as the Lambertian case of
     /// sample_scatter() draws it, and offset_ray_origin(p, error, n, direction).
     GLINT_HOT_INLINE void scatter_and_spawn() {
-        using F = WideF;
+        using F = LaneF;
         using V = V3<F>;
         V n = V::load(nx, ny, nz);
         F u0 = F::load(ux), u1 = F::load(uy);

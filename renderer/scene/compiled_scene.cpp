@@ -865,8 +865,8 @@ namespace {
 
 /// The nearest hits in (0, t_max) of a packet's rays in a packet_ready() scene: the room's quads first, then
 /// the boxes against what they left, as intersect_scene() and scene_transmittance() test them.
-GLINT_HOT_INLINE PacketHits nearest_in_packet(const CompiledScene& scene, const RayPacket& rays, WideF t_max) {
-    using F = WideF;
+GLINT_HOT_INLINE PacketHits nearest_in_packet(const CompiledScene& scene, const RayPacket& rays, LaneF t_max) {
+    using F = LaneF;
     using V = V3<F>;
     V o = V::load(rays.ox, rays.oy, rays.oz), d = V::load(rays.dx, rays.dy, rays.dz);
     PacketHits nearest{t_max, F(-1.0f), F(0.0f), F(0.0f), F(0.0f)};
@@ -875,7 +875,7 @@ GLINT_HOT_INLINE PacketHits nearest_in_packet(const CompiledScene& scene, const 
         intersect_packet_quad(scene.packet_quads[i], o, d, parallel_bound, static_cast<float>(i), nearest);
     F room_t = nearest.t;
     for (int b = 0; b < scene.oriented_boxes.count; ++b)
-        intersect_packet_oriented_box(scene.oriented_boxes, b, o, d, room_t, static_cast<float>(simd_width + b), nearest);
+        intersect_packet_oriented_box(scene.oriented_boxes, b, o, d, room_t, static_cast<float>(lane_width + b), nearest);
     return nearest;
 }
 
@@ -884,13 +884,13 @@ GLINT_HOT_INLINE PacketHits nearest_in_packet(const CompiledScene& scene, const 
 int CompiledScene::occluded_packet(const RayPacket& rays, const float* t_max) const {
     // Something hit below t_max is what the one-ray any-hit query finds first: a quad of the room's block
     // in (0, t_max), or failing that a box in (0, t_max) (the room's distance is still t_max then).
-    alignas(32) float limit[simd_width];
-    std::copy_n(t_max, simd_width, limit);
-    return (nearest_in_packet(*this, rays, WideF::load(limit)).item >= WideF(0.0f)).bits();
+    alignas(lane_align) float limit[lane_width];
+    std::copy_n(t_max, lane_width, limit);
+    return (nearest_in_packet(*this, rays, LaneF::load(limit)).item >= LaneF(0.0f)).bits();
 }
 
 int CompiledScene::nearest_packet_hits(const RayPacket& rays, PacketHitLanes* out) const {
-    using F = WideF;
+    using F = LaneF;
     PacketHits nearest = nearest_in_packet(*this, rays, F(infinity));
     nearest.t.store(out->t), nearest.item.store(out->item), nearest.a.store(out->a), nearest.b.store(out->b);
     nearest.face.store(out->face);

@@ -211,7 +211,7 @@ public:
     uint32_t box_scene_root = 0;
     /// When a box scene (oriented_boxes) has no planes and its identity instance's BLAS is one block of
     /// axis-aligned quads (the Cornell box's room), so that every ray tests the same quads and boxes: those
-    /// quads, which intersect_packet() tests simd_width rays at a time; packet_quad_count is -1 otherwise.
+    /// quads, which intersect_packet() tests lane_width rays at a time; packet_quad_count is -1 otherwise.
     std::array<PacketQuad, simd_width> packet_quads{};
     int packet_quad_count = -1;
     bool packet_ready() const { return packet_quad_count >= 0; }
@@ -270,19 +270,19 @@ public:
     /// with every kernel that compiles in transforms (lanes without a hit leave hits[lane] as it was).
     int intersect_packet(const RayPacket& rays, Hit* hits) const;
     /// intersect_packet's hits as the packet test leaves them, a float per lane (what was hit is `item`: a
-    /// quad of the room below simd_width, else box number item - simd_width), for a caller that reads most lanes in
+    /// quad of the room below lane_width, else box number item - lane_width), for a caller that reads most lanes in
     /// registers and makes a Hit of a few (packet_hit). Returns the lanes with a hit.
     int nearest_packet_hits(const RayPacket& rays, PacketHitLanes* out) const;
     /// Lane `lane`'s hit of nearest_packet_hits(), exactly the Hit intersect_packet() gives. Precondition:
     /// the lane has one.
     Hit packet_hit(const PacketHitLanes& h, int lane) const {
-        // A quad of the room (items 0..simd_width - 1) or a box: each field chosen with masks, both sides
+        // A quad of the room (items 0..lane_width - 1) or a box: each field chosen with masks, both sides
         // read (at index 0 for the other kind), since which a ray meets is random and GCC turns the
         // conditional forms into branches.
         const auto i = static_cast<uint32_t>(h.item[lane]);
-        const bool is_box = i >= simd_width;
+        const bool is_box = i >= lane_width;
         const uint32_t box = 0u - static_cast<uint32_t>(is_box);  // all ones for a box
-        const uint32_t qi = i & ~box, bi = (i - simd_width) & box;
+        const uint32_t qi = i & ~box, bi = (i - lane_width) & box;
         auto pick = [is_box](uint32_t quad_value, uint32_t box_value) { return select_bits(is_box, box_value, quad_value); };
         auto quad_only = [box](float v) { return std::bit_cast<float>(std::bit_cast<uint32_t>(v) & ~box); };
         auto box_only = [box](float v) { return std::bit_cast<float>(std::bit_cast<uint32_t>(v) & box); };  // +0 for a quad
@@ -296,7 +296,7 @@ public:
     }
     /// For a scene packet_ready(): which of the packet's rays (bits) meet a surface in (0, t_max[lane]):
     /// for each lane, exactly whether transmittance_kernel() of the ray alone is 0 (such scenes have no
-    /// media, so it is otherwise 1), with every kernel that compiles in transforms. Shadow rays, simd_width
+    /// media, so it is otherwise 1), with every kernel that compiles in transforms. Shadow rays, lane_width
     /// at a time; lanes without a ray may hold anything.
     int occluded_packet(const RayPacket& rays, const float* t_max) const;
     /// Whether anything lies along the ray in (0, t_max): exactly whether intersect(ray, 0, t_max) finds a
