@@ -288,8 +288,10 @@ using WideF = F4;
 inline constexpr int simd_width = WideF::width;
 
 /// The register of the code that runs a path or a ray a lane against the same primitives (ray packets, the
-/// room's lanes): F16 where the build may use AVX-512, else WideF. Independent of the BVH's width, which
-/// is one ray against simd_width children or items.
+/// room's lanes): F16 where the build may use AVX-512, else WideF (GLINT_NARROW_LANES keeps WideF, to
+/// measure the two). Independent of the BVH's width, which is one ray against simd_width children or items:
+/// sixteen paths a packet cost about what eight do on a core with 512-bit units, where sixteen children a
+/// node gained nothing (docs/bench, twenty-sixth session).
 #if defined(__AVX512F__) && defined(__AVX2__) && !defined(GLINT_FORCE_BVH4) && !defined(GLINT_NARROW_LANES)
 using LaneF = F16;
 #else
