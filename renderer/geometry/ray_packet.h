@@ -48,6 +48,12 @@ struct PacketQuad {
     }
 };
 
+/// The item a packet's hit names for box b of a room (quad i is item i, no hit -1): the quads and boxes each
+/// fill at most a block, so items below this are quads, and an item's low bits index a table of lane_width
+/// entries for either kind (RoomLanes).
+inline constexpr int packet_first_box = lane_width;
+static_assert(packet_first_box >= simd_width, "a block of quads fits below the first box's item");
+
 /// The nearest hit so far of each ray of a packet: distance, what was hit (an owner's index, -1 for
 /// nothing), quad coordinates and box face.
 struct PacketHits {

@@ -12,7 +12,7 @@ namespace glint {
 
 /// The room's quads (CompiledScene::packet_quads) and boxes (CompiledScene::oriented_boxes) as tables of
 /// one register each, read per lane by the hit's item (PacketHitLanes::item: quad i is item i, box b item
-/// lane_width + b, so that the item's low bits index either table): what shading a hit there reads, the
+/// packet_first_box + b, so that the item's low bits index either table): what shading a hit there reads, the
 /// colour a Lambertian scatter multiplies by, and whether the lane is shaded here at all (a Lambertian
 /// material with a solid texture, on an axis-aligned quad of the identity instance or a box of a
 /// transformed one: the cases of shading_point_room() and shading_point_kernel() computed below).
@@ -66,8 +66,9 @@ struct alignas(lane_align) RoomLanes {
             const InstancePrim& inst = scene.instances[scene.oriented_boxes.instance[b]];
             const Blas& blas = scene.blases[inst.blas];
             const Primitive& prim = blas.prims[scene.oriented_boxes.prim[b]];
-            r.item_instance[W + b] = scene.oriented_boxes.instance[b], r.item_prim[W + b] = scene.oriented_boxes.prim[b];
-            r.item_material[W + b] = prim.material;
+            r.item_instance[packet_first_box + b] = scene.oriented_boxes.instance[b];
+            r.item_prim[packet_first_box + b] = scene.oriented_boxes.prim[b];
+            r.item_material[packet_first_box + b] = prim.material;
             Color albedo;
             if (prim.type != PrimType::box || inst.identity || !solid_lambertian(prim.material, &albedo)) continue;
             const Aabb& box = blas.boxes[prim.index];
@@ -100,7 +101,8 @@ struct alignas(lane_align) RoomLanes {
         using M = typename F::Mask;
         F item = F::load(hits.item);
         *index = truncate_to_int(item);
-        M on_quad = (item >= F(0.0f)) & (item < F(static_cast<float>(W))), on_box = item >= F(static_cast<float>(W));
+        const F first_box(static_cast<float>(packet_first_box));
+        M on_quad = (item >= F(0.0f)) & (item < first_box), on_box = item >= first_box;
         *quad = on_quad & as_mask(lookup(F::load(quad_shaded), *index));
         *box = on_box & as_mask(lookup(F::load(box_shaded), *index));
     }
@@ -194,7 +196,7 @@ struct alignas(lane_align) RoomLanes {
         for (int c = 0; c < 3; ++c) pw[c] = pw[c] + at(to_world_t[c]);
         p_world = {pw[0], pw[1], pw[2]};
         error = {err[0], err[1], err[2]};
-        F normal_index = truncate_to_int(select(box, (F::load(hits.item) - F(static_cast<float>(W))) * F(6.0f) + face, F(0.0f)));
+        F normal_index = truncate_to_int(select(box, (F::load(hits.item) - F(static_cast<float>(packet_first_box))) * F(6.0f) + face, F(0.0f)));
         normal = {gather(box_normal[0], normal_index), gather(box_normal[1], normal_index), gather(box_normal[2], normal_index)};
     }
 

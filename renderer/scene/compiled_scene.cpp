@@ -875,7 +875,7 @@ GLINT_HOT_INLINE PacketHits nearest_in_packet(const CompiledScene& scene, const 
         intersect_packet_quad(scene.packet_quads[i], o, d, parallel_bound, static_cast<float>(i), nearest);
     F room_t = nearest.t;
     for (int b = 0; b < scene.oriented_boxes.count; ++b)
-        intersect_packet_oriented_box(scene.oriented_boxes, b, o, d, room_t, static_cast<float>(lane_width + b), nearest);
+        intersect_packet_oriented_box(scene.oriented_boxes, b, o, d, room_t, static_cast<float>(packet_first_box + b), nearest);
     return nearest;
 }
 

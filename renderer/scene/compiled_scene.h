@@ -270,19 +270,19 @@ public:
     /// with every kernel that compiles in transforms (lanes without a hit leave hits[lane] as it was).
     int intersect_packet(const RayPacket& rays, Hit* hits) const;
     /// intersect_packet's hits as the packet test leaves them, a float per lane (what was hit is `item`: a
-    /// quad of the room below lane_width, else box number item - lane_width), for a caller that reads most lanes in
+    /// quad of the room below packet_first_box, else box number item - packet_first_box), for a caller that reads most lanes in
     /// registers and makes a Hit of a few (packet_hit). Returns the lanes with a hit.
     int nearest_packet_hits(const RayPacket& rays, PacketHitLanes* out) const;
     /// Lane `lane`'s hit of nearest_packet_hits(), exactly the Hit intersect_packet() gives. Precondition:
     /// the lane has one.
     Hit packet_hit(const PacketHitLanes& h, int lane) const {
-        // A quad of the room (items 0..lane_width - 1) or a box: each field chosen with masks, both sides
+        // A quad of the room (items below packet_first_box) or a box: each field chosen with masks, both sides
         // read (at index 0 for the other kind), since which a ray meets is random and GCC turns the
         // conditional forms into branches.
         const auto i = static_cast<uint32_t>(h.item[lane]);
-        const bool is_box = i >= lane_width;
+        const bool is_box = i >= packet_first_box;
         const uint32_t box = 0u - static_cast<uint32_t>(is_box);  // all ones for a box
-        const uint32_t qi = i & ~box, bi = (i - lane_width) & box;
+        const uint32_t qi = i & ~box, bi = (i - packet_first_box) & box;
         auto pick = [is_box](uint32_t quad_value, uint32_t box_value) { return select_bits(is_box, box_value, quad_value); };
         auto quad_only = [box](float v) { return std::bit_cast<float>(std::bit_cast<uint32_t>(v) & ~box); };
         auto box_only = [box](float v) { return std::bit_cast<float>(std::bit_cast<uint32_t>(v) & box); };  // +0 for a quad
