@@ -6,10 +6,12 @@
 #include "film/film_compare.h"
 #include "geometry/spawn.h"
 #include "integrator/path_kernel.h"
+#include "integrator/light_lanes.h"
 #include "scene/builtin_scenes.h"
 #include "test_util.h"
 
 #include <cmath>
+#include <cstring>
 #include <functional>
 
 namespace glint {
@@ -297,6 +299,80 @@ TEST(LightSampling, TransformedLightsAreWhereTheirInstanceIs) {
             EXPECT_EQ(c.lights.light_of(hit), ls.light);
         }
     }
+}
+
+// QuadLightLanes samples quad lights and spawns their shadow rays a register at a time as LightSet::sample()
+// and NeePath::scatter_at() do a path at a time, bit for bit: the same validity (including a point on the
+// light's plane, where the cosine is 0, and one on its corner, at distance 0), point, direction, density and
+// side, and the same shadow ray. Lights of a rotated box and a one-sided quad, chosen by power.
+TEST(LightSampling, QuadLightLanesSampleAndSpawnAsTheScalarCode) {
+    Scene s;
+    uint32_t g = s.add_group("lamp");
+    s.groups[g].objects.push_back({BoxShape{DVec3(0), DVec3(1, 2, 1)}, add_diffuse_light(s, Color(1.0f))});
+    s.groups[0].instances.push_back(
+        {g, {{TransformStep::Kind::rotate, DVec3(0, 1, 0), 30.0}, {TransformStep::Kind::translate, DVec3(5, 0, 0), 0.0}}});
+    s.add(QuadShape{DVec3(-2, 3, -1), Vec3(0.5, 0, 0), Vec3(0, 0.25, 2)}, add_diffuse_light(s, Color(9.0f), false));
+    CompiledScene c = compile_ok(s);
+    ASSERT_EQ(c.lights.size(), 7u);
+    ASSERT_TRUE(c.lights.all_quads());
+    Rng rng(5, 3);
+    int invalid = 0, fronts = 0;
+    for (int round = 0; round < 400; ++round) {
+        QuadLightLanes lanes{};
+        LambertianLanes at{};
+        Vec3 ref[lane_width], n[lane_width], e[lane_width];
+        float u_choice[lane_width];
+        Vec2 u[lane_width];
+        for (int lane = 0; lane < lane_width; ++lane) {
+            u_choice[lane] = rng.next_float();
+            u[lane] = Vec2(rng.next_float(), rng.next_float());
+            ref[lane] = Vec3(rng.next_float() * 12.0f - 6.0f, rng.next_float() * 6.0f - 1.0f, rng.next_float() * 6.0f - 3.0f);
+            n[lane] = sample_uniform_sphere(Vec2(rng.next_float(), rng.next_float()));
+            e[lane] = round % 3 == 0 ? Vec3(0.0f) : Vec3(rng.next_float(), rng.next_float(), rng.next_float()) * 1e-5f;
+            uint32_t index = 0;
+            float probability = 0.0f;
+            ASSERT_TRUE(c.lights.choose(u_choice[lane], &index, &probability));
+            const Light& l = c.lights.light(index);
+            const int kind = (round * lane_width + lane) % 7;
+            if (kind == 1) ref[lane] = l.q + 0.25f * l.u + 2.0f * l.v;  // on the light's plane (or nearly)
+            if (kind == 2) ref[lane] = l.q, u[lane] = Vec2(0.0f);  // on the point sampled
+            lanes.set(lane, l, index, probability, u[lane]);
+            at.set(lane, n[lane], ref[lane], e[lane], Vec2(0.0f));
+        }
+        int front = 0;
+        const int valid = lanes.sample_and_spawn(at, &front);
+        for (int lane = 0; lane < lane_width; ++lane) {
+            LightSample expected;
+            const bool ok = c.lights.sample(ref[lane], 0.0f, u_choice[lane], u[lane], &expected);
+            ASSERT_EQ(ok, ((valid >> lane) & 1) != 0) << "round " << round << " lane " << lane;
+            invalid += !ok;
+            if (!ok) continue;
+            const LightSample got = lanes.sample(lane, (front >> lane) & 1);
+            EXPECT_EQ(got.light, expected.light);
+            EXPECT_EQ(got.front_face, expected.front_face);
+            fronts += got.front_face;
+            ASSERT_EQ(std::memcmp(&got.p, &expected.p, sizeof got.p), 0) << "round " << round << " lane " << lane;
+            ASSERT_EQ(std::memcmp(&got.wi, &expected.wi, sizeof got.wi), 0) << "round " << round << " lane " << lane;
+            ASSERT_EQ(std::memcmp(&got.pdf, &expected.pdf, sizeof got.pdf), 0) << "round " << round << " lane " << lane;
+            EXPECT_EQ(got.uv, expected.uv);
+            // The shadow ray as scatter_at() spawns it.
+            Vec3 origin = offset_ray_origin(ref[lane], e[lane], n[lane], expected.wi);
+            Vec3 to_light = expected.p - origin;
+            float distance = length(to_light);
+            Vec3 direction = to_light / distance;
+            float end = 0.0f;
+            Ray shadow = lanes.shadow(lane, 0.25f, &end);
+            ASSERT_EQ(std::memcmp(&shadow.origin, &origin, sizeof origin), 0) << "round " << round << " lane " << lane;
+            ASSERT_EQ(std::memcmp(&shadow.direction, &direction, sizeof direction), 0) << "round " << round << " lane " << lane;
+            EXPECT_EQ(std::bit_cast<uint32_t>(end), std::bit_cast<uint32_t>(distance * (1.0f - 1e-4f)));
+            EXPECT_EQ(shadow.time, 0.25f);
+        }
+    }
+    const int total = 400 * lane_width;
+    EXPECT_GT(invalid, total / 20);  // the plane's and the corner's cases were met
+    EXPECT_LT(invalid, total / 2);
+    EXPECT_GT(fronts, total / 10);
+    EXPECT_LT(fronts, total - invalid);  // both sides
 }
 
 TEST(Transmittance, ShadowRaysTakeTheAnalyticTransmittanceOfMediaAndStopAtSurfaces) {

@@ -4,6 +4,7 @@
 
 #include "geometry/spawn.h"
 #include "integrator/camera_lanes.h"
+#include "integrator/light_lanes.h"
 #include "integrator/room_lanes.h"
 #include "integrator/path_tracer.h"
 #include "material/material.h"
@@ -311,43 +312,17 @@ struct NeePath {
             float u_choice = sampler.get1d();
             Vec2 u_point = sampler.get2d();
             LightSample ls;
-            if (lights.sample(sp.p, ray.time, u_choice, u_point, &ls)) {
-                Color f = scatter_value(material, value, sp, ls.wi);
-                const Light& light = lights.light(ls.light);
-                const Material& light_material = scene.materials[light.material];
-                Vec2 light_uv = ls.uv;
-                if constexpr (textures)
-                    if (light.shape == LightShape::sphere && material_uses_texture(light_material) &&
-                        scene.textures[light_material.texture].type == TextureType::image)
-                        light_uv = sphere_uv(safe_normalize(scene.instances[light.instance].object_from_world.vector(ls.n)));
-                Color le = f != Color(0.0f) ? eval_emission(light_material,
-                                                            material_value<textures>(scene, resources, light_material, light_uv, ls.p),
-                                                            ls.front_face)
-                                            : Color(0.0f);
-                if (le != Color(0.0f)) {
+            if (lights.sample(sp.p, ray.time, u_choice, u_point, &ls))
+                add_light<packet>(scene, resources, material, value, sp, ls, sampler, shadow_out, [&](float* end) {
                     Ray shadow;
                     shadow.origin = offset_ray_origin(sp.p, sp.p_error, sp.n, ls.wi);
                     Vec3 to_light = ls.p - shadow.origin;
                     float distance = length(to_light);
                     shadow.direction = to_light / distance;
                     shadow.time = ray.time;
-                    next_ray_key<K>(sampler, shadow);
-                    ++rays;
-                    // Short of the light by a relative 1e-4, so that the light itself never blocks.
-                    float shadow_t_max = distance * (1.0f - 1e-4f);
-                    if (packet && shadow_out) {
-                        // Unblocked, the transmittance is 1, and 1 * weight is weight: the sum below.
-                        float weight = power_heuristic(ls.pdf, scatter_pdf(material, sp, ls.wi));
-                        *shadow_out = {shadow, shadow_t_max, throughput * f * le * (weight / ls.pdf), true};
-                    } else {
-                        float transmittance = scene.transmittance_kernel<K>(shadow, shadow_t_max, start_medium_after<K>(hit));
-                        if (transmittance > 0.0f) {
-                            float weight = power_heuristic(ls.pdf, scatter_pdf(material, sp, ls.wi));
-                            radiance += throughput * f * le * (transmittance * weight / ls.pdf);
-                        }
-                    }
-                }
-            }
+                    *end = distance * (1.0f - 1e-4f);
+                    return shadow;
+                });
         }
         Scatter s;
         sampler.start_dimension(sample_dimension::at(depth, sample_dimension::scatter));
@@ -360,10 +335,98 @@ struct NeePath {
             last_pdf = scatter_pdf(material, sp, s.direction);
             last_p = sp.p;
         }
-        throughput *= s.attenuation;
+        if (!weigh(s.attenuation, sampler)) return;
+        turn(scene, sp, s.direction, offset_ray_origin(sp.p, sp.p_error, sp.n, s.direction), max_depth);
+    }
+
+    /// scatter_at() for a lane of trace_stream_packet that RoomLanes shaded (a Lambertian surface of a solid
+    /// colour) in a scene whose lights are all quads, in three steps around two register-wide ones of the
+    /// caller's, drawing the same numbers in the same order. draw_light(): the light's numbers, into the
+    /// lane's row of `light_lanes`; true where a light is sampled (QuadLightLanes::sample_and_spawn then
+    /// samples its point and spawns the shadow ray).
+    GLINT_HOT_INLINE bool draw_light(const LightSet& lights, int max_depth, PathSampler& sampler, QuadLightLanes& light_lanes,
+                                     int lane) {
+        if (depth + 1 >= max_depth) return false;
+        sampler.start_dimension(sample_dimension::at(depth, sample_dimension::light_choice));
+        float u_choice = sampler.get1d();
+        Vec2 u_point = sampler.get2d();
+        uint32_t index = 0;
+        float probability = 0.0f;
+        if (!lights.choose(u_choice, &index, &probability)) return false;
+        light_lanes.set(lane, lights.light(index), index, probability, u_point);
+        return true;
+    }
+    /// Then draw_scatter(): the light's term where `ls` is a valid sample (its shadow ray that of `light_lanes`),
+    /// the scatter's two numbers into the lane's row of `points` (which holds the shading point `sp`), and
+    /// the throughput's weight and roulette. True where the path goes on: LambertianLanes::scatter_and_spawn
+    /// then finds its direction and origin, and finish_lambertian() turns it.
+    GLINT_HOT_INLINE bool draw_scatter(const CompiledScene& scene, const TextureResources& resources, PathSampler& sampler,
+                                       const ShadingPoint& sp, uint32_t material_index, const LightSample* ls,
+                                       const QuadLightLanes& light_lanes, int lane, LambertianLanes& points,
+                                       DeferredShadow* shadow_out) {
+        const Material& material = scene.materials[material_index];
+        const Color value = scene.textures[material.texture].color;  // a solid colour (RoomLanes)
+        if (ls) add_light<true>(scene, resources, material, value, sp, *ls, sampler, shadow_out,
+                                [&](float* end) { return light_lanes.shadow(lane, ray.time, end); });
+        sampler.start_dimension(sample_dimension::at(depth, sample_dimension::scatter));
+        const Vec2 u = sampler.get2d();  // sample_scatter's draw
+        points.ux[lane] = u.x, points.uy[lane] = u.y;
+        last_has_density = true;
+        return weigh(value, sampler);
+    }
+    /// Last, finish_lambertian() with the lane's direction and origin.
+    GLINT_HOT_INLINE void finish_lambertian(const CompiledScene& scene, const ShadingPoint& sp, Vec3 direction, Vec3 origin,
+                                            int max_depth) {
+        last_pdf = std::max(0.0f, dot(sp.n, direction)) * inv_pi;  // scatter_pdf() of a Lambertian surface
+        last_p = sp.p;
+        turn(scene, sp, direction, origin, max_depth);
+    }
+
+    /// Next-event estimation's term for the light sample `ls` at `sp`, its shadow ray made by
+    /// `make_shadow(&end)`: added to `radiance` where nothing blocks it, or with `packet` and `shadow_out`
+    /// left there for the caller to test.
+    template <bool packet, class MakeShadow>
+    GLINT_HOT_INLINE void add_light(const CompiledScene& scene, const TextureResources& resources, const Material& material,
+                                    Color value, const ShadingPoint& sp, const LightSample& ls, PathSampler& sampler,
+                                    DeferredShadow* shadow_out, MakeShadow&& make_shadow) {
+        constexpr bool textures = (K & kernel_feature::textures) != 0;
+        const LightSet& lights = scene.lights;
+        Color f = scatter_value(material, value, sp, ls.wi);
+        const Light& light = lights.light(ls.light);
+        const Material& light_material = scene.materials[light.material];
+        Vec2 light_uv = ls.uv;
+        if constexpr (textures)
+            if (light.shape == LightShape::sphere && material_uses_texture(light_material) &&
+                scene.textures[light_material.texture].type == TextureType::image)
+                light_uv = sphere_uv(safe_normalize(scene.instances[light.instance].object_from_world.vector(ls.n)));
+        Color le = f != Color(0.0f) ? eval_emission(light_material,
+                                                    material_value<textures>(scene, resources, light_material, light_uv, ls.p),
+                                                    ls.front_face)
+                                    : Color(0.0f);
+        if (le == Color(0.0f)) return;
+        // Short of the light by a relative 1e-4, so that the light itself never blocks.
+        float shadow_t_max = 0.0f;
+        Ray shadow = make_shadow(&shadow_t_max);
+        next_ray_key<K>(sampler, shadow);
+        ++rays;
+        if (packet && shadow_out) {
+            // Unblocked, the transmittance is 1, and 1 * weight is weight: the sum below.
+            float weight = power_heuristic(ls.pdf, scatter_pdf(material, sp, ls.wi));
+            *shadow_out = {shadow, shadow_t_max, throughput * f * le * (weight / ls.pdf), true};
+        } else {
+            float transmittance = scene.transmittance_kernel<K>(shadow, shadow_t_max, start_medium_after<K>(hit));
+            if (transmittance > 0.0f) {
+                float weight = power_heuristic(ls.pdf, scatter_pdf(material, sp, ls.wi));
+                radiance += throughput * f * le * (transmittance * weight / ls.pdf);
+            }
+        }
+    }
+    /// The throughput times a scatter's `attenuation`, then Russian roulette: false where the path ends.
+    GLINT_HOT_INLINE bool weigh(Color attenuation, PathSampler& sampler) {
+        throughput *= attenuation;
         if (throughput == Color(0.0f)) {
             done = true;
-            return;
+            return false;
         }
         if (depth + 1 >= roulette_after) {
             float survive = std::min(1.0f, max_component(throughput));
@@ -371,15 +434,19 @@ struct NeePath {
                 sampler.start_dimension(sample_dimension::at(depth, sample_dimension::roulette));
                 if (sampler.get1d() >= survive) {
                     done = true;
-                    return;
+                    return false;
                 }
                 throughput /= survive;
             }
         }
-        self_hits.on_leave(hit, scene.surface_kind(hit), sp, s.direction);
+        return true;
+    }
+    /// The path goes on along the unit `direction` from `origin`, spawned from `sp`.
+    GLINT_HOT_INLINE void turn(const CompiledScene& scene, const ShadingPoint& sp, Vec3 direction, Vec3 origin, int max_depth) {
+        self_hits.on_leave(hit, scene.surface_kind(hit), sp, direction);
         start = start_medium_after<K>(hit);
-        ray.origin = offset_ray_origin(sp.p, sp.p_error, sp.n, s.direction);
-        ray.direction = s.direction;
+        ray.origin = origin;
+        ray.direction = direction;
         if (++depth >= max_depth) done = true;
     }
 
@@ -541,6 +608,9 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
     // The shading points of the hits RoomLanes shades, in its rows (the direction and spawn columns unused).
     const RoomLanes room = RoomLanes::of(scene);
     LambertianLanes points{};
+    // With only quad lights, the light samples of the lanes RoomLanes shades are taken in lanes too.
+    const bool quad_lights = scene.lights.all_quads();
+    QuadLightLanes light_lanes{};
     auto start = [&](int lane) {
         if (next == n) return false;
         path[lane] = Path{};
@@ -564,13 +634,23 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
         const int on_box = box_mask.bits() & active;
         const int shaded = (quad_mask.bits() & active) | on_box;
         const int front = shaded ? room.shade(rays, hits, index, quad_mask, box_mask, on_box != 0, points).bits() : 0;
+        // The shading point RoomLanes found for a lane: the one shading_point_room() gives (its uv left 0:
+        // only patterned textures read it, and such a material is not shaded in lanes).
+        auto at_point = [&points](int lane, int front_bits) {
+            ShadingPoint sp;
+            sp.p = points.point(lane);
+            sp.p_error = points.error(lane);
+            sp.n = points.normal(lane);
+            sp.front_face = (front_bits >> lane) & 1;
+            return sp;
+        };
         // A finished path hands its lane to the next item.
         auto finish = [&](int lane) {
             out[item[lane]] = path[lane].radiance;
             path[lane].add_stats(max_depth, stats);
             if (!start(lane)) active &= ~(1 << lane);
         };
-        int shadowed = 0;
+        int shadowed = 0, deferred = 0, sampled = 0;
         for (int m = active; m != 0; m &= m - 1) {
             int lane = std::countr_zero(static_cast<unsigned>(m));
             Path& path_i = path[lane];
@@ -578,14 +658,14 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
             if (hit) path_i.hit = scene.packet_hit(hits, lane);
             if (path_i.end_segment(scene, hit)) {
                 shadow[lane].pending = false;
+                if (quad_lights && ((shaded >> lane) & 1)) {
+                    // Its light sample, scatter and spawn in lanes with the others' (below).
+                    deferred |= 1 << lane;
+                    if (path_i.draw_light(scene.lights, max_depth, sampler[lane], light_lanes, lane)) sampled |= 1 << lane;
+                    continue;
+                }
                 if ((shaded >> lane) & 1) {
-                    // The shading point RoomLanes found: the one shading_point_room() gives (its uv left 0:
-                    // only patterned textures read it, and such a material is not shaded in lanes).
-                    ShadingPoint sp;
-                    sp.p = points.point(lane);
-                    sp.p_error = points.error(lane);
-                    sp.n = points.normal(lane);
-                    sp.front_face = (front >> lane) & 1;
+                    const ShadingPoint sp = at_point(lane, front);
                     path_i.template scatter_at<true>(scene, resources, max_depth, sampler[lane], sp,
                                                      room.item_material[static_cast<int>(hits.item[lane])], &shadow[lane]);
                 } else {
@@ -599,6 +679,36 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
                 }
             }
             if (path_i.done) finish(lane);
+        }
+        if (deferred != 0) {
+            int light_front = 0;
+            const int valid = sampled ? light_lanes.sample_and_spawn(points, &light_front) & sampled : 0;
+            int turning = 0;
+            for (int m = deferred; m != 0; m &= m - 1) {
+                const int lane = std::countr_zero(static_cast<unsigned>(m));
+                Path& path_i = path[lane];
+                const ShadingPoint sp = at_point(lane, front);
+                const LightSample ls = light_lanes.sample(lane, (light_front >> lane) & 1);
+                const bool goes_on = path_i.draw_scatter(scene, resources, sampler[lane], sp,
+                                                         room.item_material[static_cast<int>(hits.item[lane])],
+                                                         ((valid >> lane) & 1) ? &ls : nullptr, light_lanes, lane, points,
+                                                         &shadow[lane]);
+                if (shadow[lane].pending) {
+                    shadowed |= 1 << lane;
+                    shadow_rays.set(lane, shadow[lane].ray);
+                    shadow_t_max[lane] = shadow[lane].t_max;
+                }
+                if (goes_on) turning |= 1 << lane;
+                else if (!shadow[lane].pending) finish(lane);
+            }
+            if (turning != 0) {
+                points.scatter_and_spawn();
+                for (int m = turning; m != 0; m &= m - 1) {
+                    const int lane = std::countr_zero(static_cast<unsigned>(m));
+                    path[lane].finish_lambertian(scene, at_point(lane, front), points.direction(lane), points.origin(lane), max_depth);
+                    if (path[lane].done && !shadow[lane].pending) finish(lane);
+                }
+            }
         }
         if (shadowed == 0) continue;
         // The shadow rays, a packet at a time; each unblocked one adds its light as scatter() would have.

@@ -124,6 +124,7 @@ LightSet LightSet::build(const CompiledScene& scene) {
         set.m_cdf[i + 1] = set.m_cdf[i] + l.power;
     }
     set.m_total_power = set.m_cdf.back();
+    for (const Light& l : set.m_lights) set.m_all_quads = set.m_all_quads && l.shape == LightShape::quad;
     return set;
 }
 
@@ -138,7 +139,7 @@ uint32_t LightSet::light_of(const Hit& hit) const {
     return first + offset;
 }
 
-bool LightSet::sample(Vec3 ref, float time, float u_choice, Vec2 u, LightSample* out) const {
+bool LightSet::choose(float u_choice, uint32_t* index_out, float* probability) const {
     if (empty()) return false;
     // The light whose share of the total power holds u_choice.
     float target = u_choice * m_total_power;
@@ -147,7 +148,16 @@ bool LightSet::sample(Vec3 ref, float time, float u_choice, Vec2 u, LightSample*
     while (m_lights[index].power <= 0.0f && index > 0) --index;  // u_choice at a boundary of a zero-power light
     const Light& l = m_lights[index];
     if (l.power <= 0.0f) return false;
-    float choice = l.power / m_total_power;
+    *index_out = index;
+    *probability = l.power / m_total_power;
+    return true;
+}
+
+bool LightSet::sample(Vec3 ref, float time, float u_choice, Vec2 u, LightSample* out) const {
+    uint32_t index = 0;
+    float choice = 0.0f;
+    if (!choose(u_choice, &index, &choice)) return false;
+    const Light& l = m_lights[index];
     LightSample s;
     s.light = index;
     if (l.shape == LightShape::quad) {

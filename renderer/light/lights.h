@@ -61,6 +61,11 @@ public:
     /// shutter time `time`. False when nothing can be sampled (no light, or the reference point lies on a
     /// sphere light's surface).
     bool sample(Vec3 ref, float time, float u_choice, Vec2 u, LightSample* out) const;
+    /// The light sample() chooses with `u_choice`, and the probability of that choice: false when there is
+    /// none (no light, or only lights without power).
+    bool choose(float u_choice, uint32_t* index, float* probability) const;
+    /// Whether every light is a quad (or a box's face): then sample() is QuadLightLanes's arithmetic.
+    bool all_quads() const { return m_all_quads; }
     /// The density per steradian, at `ref`, with which sample() chooses the point `p` (normal `n`) of light
     /// `light`, the choice of the light included: 0 for an emitter that is not sampled.
     float pdf(uint32_t light, Vec3 ref, Vec3 p, Vec3 n, float time) const;
@@ -72,6 +77,7 @@ private:
     std::vector<Light> m_lights;
     std::vector<float> m_cdf;  ///< cumulative power, m_cdf[i] = sum of powers of lights below i
     float m_total_power = 0.0f;
+    bool m_all_quads = true;
     /// Per instance, its first light (none when its group emits nothing); per BLAS, per primitive, the
     /// offset of its lights within its instance's (none for a primitive that emits nothing). A box has six
     /// lights, one per face, at offset + face.

@@ -32,6 +32,21 @@ GLINT_HOT_INLINE void cos_sin_turn_wide(F u, F& cos_out, F& sin_out) {
     sin_out = bits_xor(sy, int_shift_left<30>(bits_and(k, F::int_splat(2))));
 }
 
+/// offset_ray_origin(p, error, n, direction) per lane.
+template <class F>
+GLINT_HOT_INLINE V3<F> offset_ray_origin_wide(const V3<F>& p, const V3<F>& error, const V3<F>& n, const V3<F>& direction) {
+    F along = dot(abs(n), error);
+    V3<F> offset = along * n;
+    typename F::Mask inward = dot(direction, n) < F(0.0f);
+    offset = {select(inward, -offset.x, offset.x), select(inward, -offset.y, offset.y), select(inward, -offset.z, offset.z)};
+    V3<F> po = p + offset;
+    auto away = [](F q, F off) {
+        F zero(0.0f);
+        return select(off > zero, next_float_up_wide(q), select(off < zero, next_float_down_wide(q), q));
+    };
+    return {away(po.x, offset.x), away(po.y, offset.y), away(po.z, offset.z)};
+}
+
 /// Paths at Lambertian surfaces, structure of arrays: per lane the unit normal facing the incoming ray, the
 /// point and its error bound, and the two numbers drawn for the direction (PathSampler::get2d).
 struct alignas(lane_align) LambertianLanes {
@@ -74,17 +89,8 @@ struct alignas(lane_align) LambertianLanes {
         F length = sqrt(l2);
         V dir{select(ok, d.x / length, n.x), select(ok, d.y / length, n.y), select(ok, d.z / length, n.z)};
         dir.x.store(dx), dir.y.store(dy), dir.z.store(dz);
-        // offset_ray_origin(p, error, n, dir)
-        F along = dot(abs(n), V::load(ex, ey, ez));
-        V offset = along * n;
-        typename F::Mask inward = dot(dir, n) < F(0.0f);
-        offset = V{select(inward, -offset.x, offset.x), select(inward, -offset.y, offset.y), select(inward, -offset.z, offset.z)};
-        V po = V::load(px, py, pz) + offset;
-        auto away = [](F p, F off) {
-            F zero(0.0f);
-            return select(off > zero, next_float_up_wide(p), select(off < zero, next_float_down_wide(p), p));
-        };
-        away(po.x, offset.x).store(ox), away(po.y, offset.y).store(oy), away(po.z, offset.z).store(oz);
+        V o = offset_ray_origin_wide(V::load(px, py, pz), V::load(ex, ey, ez), n, dir);
+        o.x.store(ox), o.y.store(oy), o.z.store(oz);
     }
 };
 
