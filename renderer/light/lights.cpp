@@ -139,20 +139,6 @@ uint32_t LightSet::light_of(const Hit& hit) const {
     return first + offset;
 }
 
-bool LightSet::choose(float u_choice, uint32_t* index_out, float* probability) const {
-    if (empty()) return false;
-    // The light whose share of the total power holds u_choice.
-    float target = u_choice * m_total_power;
-    auto it = std::upper_bound(m_cdf.begin() + 1, m_cdf.end(), target);
-    uint32_t index = static_cast<uint32_t>(std::min<ptrdiff_t>(it - m_cdf.begin() - 1, m_lights.size() - 1));
-    while (m_lights[index].power <= 0.0f && index > 0) --index;  // u_choice at a boundary of a zero-power light
-    const Light& l = m_lights[index];
-    if (l.power <= 0.0f) return false;
-    *index_out = index;
-    *probability = l.power / m_total_power;
-    return true;
-}
-
 bool LightSet::sample(Vec3 ref, float time, float u_choice, Vec2 u, LightSample* out) const {
     uint32_t index = 0;
     float choice = 0.0f;

@@ -9,6 +9,8 @@
 #include "math/math.h"
 #include "texture/texture.h"
 
+#include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -85,5 +87,20 @@ private:
     std::vector<std::vector<uint32_t>> m_prim_offset;
     std::vector<uint32_t> m_instance_blas;
 };
+
+/// Inline: sample() and the room's lanes (NeePath::draw_light) call it for every light sample.
+inline bool LightSet::choose(float u_choice, uint32_t* index_out, float* probability) const {
+    if (empty()) return false;
+    // The light whose share of the total power holds u_choice.
+    float target = u_choice * m_total_power;
+    auto it = std::upper_bound(m_cdf.begin() + 1, m_cdf.end(), target);
+    uint32_t index = static_cast<uint32_t>(std::min<ptrdiff_t>(it - m_cdf.begin() - 1, m_lights.size() - 1));
+    while (m_lights[index].power <= 0.0f && index > 0) --index;  // u_choice at a boundary of a zero-power light
+    const Light& l = m_lights[index];
+    if (l.power <= 0.0f) return false;
+    *index_out = index;
+    *probability = l.power / m_total_power;
+    return true;
+}
 
 }  // namespace glint
