@@ -412,7 +412,11 @@ struct NeePath {
         if (packet && shadow_out) {
             // Unblocked, the transmittance is 1, and 1 * weight is weight: the sum below.
             float weight = power_heuristic(ls.pdf, scatter_pdf(material, sp, ls.wi));
-            *shadow_out = {shadow, shadow_t_max, throughput * f * le * (weight / ls.pdf), true};
+            // Member by member: a copy of the whole from a temporary made the loads wait on narrower stores.
+            shadow_out->ray = shadow;
+            shadow_out->t_max = shadow_t_max;
+            shadow_out->contribution = throughput * f * le * (weight / ls.pdf);
+            shadow_out->pending = true;
         } else {
             float transmittance = scene.transmittance_kernel<K>(shadow, shadow_t_max, start_medium_after<K>(hit));
             if (transmittance > 0.0f) {
