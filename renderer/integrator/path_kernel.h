@@ -336,7 +336,13 @@ struct NeePath {
             last_p = sp.p;
         }
         if (!weigh(s.attenuation, sampler)) return;
-        turn(scene, sp, s.direction, offset_ray_origin(sp.p, sp.p_error, sp.n, s.direction), max_depth);
+        // The origin after the self-hit bookkeeping: computed first, as finish_lambertian() has it from its
+        // lanes, final with next-event estimation ran 1.2% slower (docs/bench, twenty-seventh session).
+        self_hits.on_leave(hit, scene.surface_kind(hit), sp, s.direction);
+        start = start_medium_after<K>(hit);
+        ray.origin = offset_ray_origin(sp.p, sp.p_error, sp.n, s.direction);
+        ray.direction = s.direction;
+        if (++depth >= max_depth) done = true;
     }
 
     /// scatter_at() for a lane of trace_stream_packet that RoomLanes shaded (a Lambertian surface of a solid
@@ -379,7 +385,11 @@ struct NeePath {
                                             int max_depth) {
         last_pdf = std::max(0.0f, dot(sp.n, direction)) * inv_pi;  // scatter_pdf() of a Lambertian surface
         last_p = sp.p;
-        turn(scene, sp, direction, origin, max_depth);
+        self_hits.on_leave(hit, scene.surface_kind(hit), sp, direction);
+        start = start_medium_after<K>(hit);
+        ray.origin = origin;
+        ray.direction = direction;
+        if (++depth >= max_depth) done = true;
     }
 
     /// Next-event estimation's term for the light sample `ls` at `sp`, its shadow ray made by
@@ -444,14 +454,6 @@ struct NeePath {
             }
         }
         return true;
-    }
-    /// The path goes on along the unit `direction` from `origin`, spawned from `sp`.
-    GLINT_HOT_INLINE void turn(const CompiledScene& scene, const ShadingPoint& sp, Vec3 direction, Vec3 origin, int max_depth) {
-        self_hits.on_leave(hit, scene.surface_kind(hit), sp, direction);
-        start = start_medium_after<K>(hit);
-        ray.origin = origin;
-        ray.direction = direction;
-        if (++depth >= max_depth) done = true;
     }
 
     /// Adds the path's rays (segments and shadow rays) and self-hits, once it is done.
