@@ -269,6 +269,17 @@ TEST(WideSampling, LambertianLanesScatterAndSpawnAsTheScalarCode) {
     EXPECT_GT(fallbacks, 10);  // the fallback was met
 }
 
+// Mask::from_bits() is bits() inverted, for every pattern of every register width the build has.
+template <class F>
+void check_mask_from_bits() {
+    for (int b = 0; b < (1 << F::width); ++b) ASSERT_EQ(F::Mask::from_bits(b).bits(), b) << "width " << F::width;
+}
+TEST(Math, MaskFromBitsIsBitsInverted) {
+    check_mask_from_bits<F4>();
+    check_mask_from_bits<WideF>();
+    check_mask_from_bits<LaneF>();
+}
+
 // lookup() reads a register-sized table per lane by each lane's int32 index, its low bits only (the room's
 // quads are read this way, by the hit's item), the same for four lanes and for the widest register.
 template <class F>

@@ -5,6 +5,7 @@
 // (-ffp-contract=off), so the same bits. A lane's square roots and divisions, one chain per path when they
 // were taken a path at a time, are then one instruction for the register.
 
+#include "geometry/ray_packet.h"
 #include "light/lights.h"
 #include "math/wide_sampling.h"
 
@@ -66,6 +67,16 @@ struct alignas(lane_align) QuadLightLanes {
         (to_light.x / length).store(dx), (to_light.y / length).store(dy), (to_light.z / length).store(dz);
         (length * F(1.0f - 1e-4f)).store(t_max);
         return valid.bits();
+    }
+
+    /// The shadow rays of the lanes `lanes` (bits) into those lanes of `packet` and `end`.
+    GLINT_HOT_INLINE void copy_shadow_rays(int lanes, RayPacket& packet, float* end) const {
+        using F = LaneF;
+        const typename F::Mask m = F::Mask::from_bits(lanes);
+        auto put = [m](float* row, const float* from) { select(m, F::load(from), F::load(row)).store(row); };
+        put(packet.ox, ox), put(packet.oy, oy), put(packet.oz, oz);
+        put(packet.dx, dx), put(packet.dy, dy), put(packet.dz, dz);
+        put(end, t_max);
     }
 
     /// Lane `lane`'s sample as LightSample (its distance, which next-event estimation does not read, left 0).

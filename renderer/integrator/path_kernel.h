@@ -372,8 +372,9 @@ struct NeePath {
                                        DeferredShadow* shadow_out) {
         const Material& material = scene.materials[material_index];
         const Color value = scene.textures[material.texture].color;  // a solid colour (RoomLanes)
-        if (ls) add_light<true>(scene, resources, material, value, sp, *ls, sampler, shadow_out,
-                                [&](float* end) { return light_lanes.shadow(lane, ray.time, end); });
+        // The shadow ray stays in light_lanes, whence the caller copies it to its packet.
+        if (ls) add_light<true, false>(scene, resources, material, value, sp, *ls, sampler, shadow_out,
+                                       [&](float* end) { return light_lanes.shadow(lane, ray.time, end); });
         sampler.start_dimension(sample_dimension::at(depth, sample_dimension::scatter));
         const Vec2 u = sampler.get2d();  // sample_scatter's draw
         points.ux[lane] = u.x, points.uy[lane] = u.y;
@@ -394,8 +395,9 @@ struct NeePath {
 
     /// Next-event estimation's term for the light sample `ls` at `sp`, its shadow ray made by
     /// `make_shadow(&end)`: added to `radiance` where nothing blocks it, or with `packet` and `shadow_out`
-    /// left there for the caller to test.
-    template <bool packet, class MakeShadow>
+    /// left there for the caller to test (the ray and its end too unless `!store_ray`, where the caller
+    /// has them).
+    template <bool packet, bool store_ray = true, class MakeShadow>
     GLINT_HOT_INLINE void add_light(const CompiledScene& scene, const TextureResources& resources, const Material& material,
                                     Color value, const ShadingPoint& sp, const LightSample& ls, PathSampler& sampler,
                                     DeferredShadow* shadow_out, MakeShadow&& make_shadow) {
@@ -423,8 +425,10 @@ struct NeePath {
             // Unblocked, the transmittance is 1, and 1 * weight is weight: the sum below.
             float weight = power_heuristic(ls.pdf, scatter_pdf(material, sp, ls.wi));
             // Member by member: a copy of the whole from a temporary made the loads wait on narrower stores.
-            shadow_out->ray = shadow;
-            shadow_out->t_max = shadow_t_max;
+            if constexpr (store_ray) {
+                shadow_out->ray = shadow;
+                shadow_out->t_max = shadow_t_max;
+            }
             shadow_out->contribution = throughput * f * le * (weight / ls.pdf);
             shadow_out->pending = true;
         } else {
@@ -689,7 +693,7 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
         if (deferred != 0) {
             int light_front = 0;
             const int valid = sampled ? light_lanes.sample_and_spawn(points, &light_front) & sampled : 0;
-            int turning = 0;
+            int turning = 0, lanes_shadowed = 0;
             for (int m = deferred; m != 0; m &= m - 1) {
                 const int lane = std::countr_zero(static_cast<unsigned>(m));
                 Path& path_i = path[lane];
@@ -699,13 +703,13 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
                                                          room.item_material[static_cast<int>(hits.item[lane])],
                                                          ((valid >> lane) & 1) ? &ls : nullptr, light_lanes, lane, points,
                                                          &shadow[lane]);
-                if (shadow[lane].pending) {
-                    shadowed |= 1 << lane;
-                    shadow_rays.set(lane, shadow[lane].ray);
-                    shadow_t_max[lane] = shadow[lane].t_max;
-                }
+                if (shadow[lane].pending) lanes_shadowed |= 1 << lane;
                 if (goes_on) turning |= 1 << lane;
                 else if (!shadow[lane].pending) finish(lane);
+            }
+            if (lanes_shadowed != 0) {
+                light_lanes.copy_shadow_rays(lanes_shadowed, shadow_rays, shadow_t_max);
+                shadowed |= lanes_shadowed;
             }
             if (turning != 0) {
                 points.scatter_and_spawn();

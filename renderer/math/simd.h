@@ -33,6 +33,11 @@ struct Mask4 {
     friend Mask4 operator~(Mask4 a) { return _mm_xor_ps(a.v, _mm_castsi128_ps(_mm_set1_epi32(-1))); }
     int bits() const { return _mm_movemask_ps(v); }  ///< bit i set for a true lane i
     bool any() const { return bits() != 0; }
+    /// The mask whose lane i is true where bit i of `b` is set (bits() inverted).
+    static Mask4 from_bits(int b) {
+        const __m128i lane_bit = _mm_setr_epi32(1, 2, 4, 8);
+        return _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(b), lane_bit), lane_bit));
+    }
 };
 
 struct F4 {
@@ -141,6 +146,10 @@ struct Mask8 {
     friend Mask8 operator~(Mask8 a) { return _mm256_xor_ps(a.v, _mm256_castsi256_ps(_mm256_set1_epi32(-1))); }
     int bits() const { return _mm256_movemask_ps(v); }
     bool any() const { return bits() != 0; }
+    static Mask8 from_bits(int b) {
+        const __m256i lane_bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+        return _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(b), lane_bit), lane_bit));
+    }
 };
 
 /// Eight floats in one AVX register: the operations of F4, eight at a time.
@@ -214,6 +223,7 @@ struct Mask16 {
     friend Mask16 operator~(Mask16 a) { return static_cast<__mmask16>(~a.k); }
     int bits() const { return k; }
     bool any() const { return k != 0; }
+    static Mask16 from_bits(int b) { return static_cast<__mmask16>(b); }
 };
 
 /// Sixteen floats in one AVX-512 register: the arithmetic of F8 that a bundle of rays uses
