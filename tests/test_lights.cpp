@@ -301,10 +301,12 @@ TEST(LightSampling, TransformedLightsAreWhereTheirInstanceIs) {
     }
 }
 
-// QuadLightLanes samples quad lights and spawns their shadow rays a register at a time as LightSet::sample()
-// and NeePath::scatter_at() do a path at a time, bit for bit: the same validity (including a point on the
-// light's plane, where the cosine is 0, and one on its corner, at distance 0), point, direction, density and
-// side, and the same shadow ray. Lights of a rotated box and a one-sided quad, chosen by power.
+// QuadLightLanes samples quad lights, spawns their shadow rays and weighs what they add a register at a
+// time as LightSet::sample() and NeePath::scatter_at() do a path at a time, bit for bit: the same validity
+// (including a point on the light's plane, where the cosine is 0, and one on its corner, at distance 0),
+// point, direction, density and side, the same shadow ray, and the same radiance where scatter_at() would
+// trace one (a black surface, or a light seen from behind its one emitting side, adds none). Lights of a
+// rotated two-sided box and a one-sided quad, chosen by power.
 TEST(LightSampling, QuadLightLanesSampleAndSpawnAsTheScalarCode) {
     Scene s;
     uint32_t g = s.add_group("lamp");
@@ -316,11 +318,14 @@ TEST(LightSampling, QuadLightLanesSampleAndSpawnAsTheScalarCode) {
     ASSERT_EQ(c.lights.size(), 7u);
     ASSERT_TRUE(c.lights.all_quads());
     Rng rng(5, 3);
-    int invalid = 0, fronts = 0;
+    int invalid = 0, fronts = 0, lit_count = 0, unlit_valid = 0;
+    Material surface{MaterialType::lambertian};
+    constexpr int total_lanes = 400 * lane_width;
     for (int round = 0; round < 400; ++round) {
         QuadLightLanes lanes{};
         LambertianLanes at{};
         Vec3 ref[lane_width], n[lane_width], e[lane_width];
+        Color colour[lane_width], beta[lane_width];
         float u_choice[lane_width];
         Vec2 u[lane_width];
         for (int lane = 0; lane < lane_width; ++lane) {
@@ -336,11 +341,14 @@ TEST(LightSampling, QuadLightLanesSampleAndSpawnAsTheScalarCode) {
             const int kind = (round * lane_width + lane) % 7;
             if (kind == 1) ref[lane] = l.q + 0.25f * l.u + 2.0f * l.v;  // on the light's plane (or nearly)
             if (kind == 2) ref[lane] = l.q, u[lane] = Vec2(0.0f);  // on the point sampled
-            lanes.set(lane, l, index, probability, u[lane]);
+            colour[lane] = kind == 3 ? Color(0.0f) : Color(rng.next_float(), rng.next_float(), 0.0f);
+            beta[lane] = Color(rng.next_float(), 2.0f * rng.next_float(), 0.5f);
+            const Material& lm = c.materials[l.material];
+            lanes.set(lane, l, index, probability, u[lane], c.textures[lm.texture].color, lm.two_sided, beta[lane], colour[lane]);
             at.set(lane, n[lane], ref[lane], e[lane], Vec2(0.0f));
         }
-        int front = 0;
-        const int valid = lanes.sample_and_spawn(at, &front);
+        int front = 0, lit = 0;
+        const int valid = lanes.sample_and_spawn(at, &front, &lit);
         for (int lane = 0; lane < lane_width; ++lane) {
             LightSample expected;
             const bool ok = c.lights.sample(ref[lane], 0.0f, u_choice[lane], u[lane], &expected);
@@ -366,9 +374,26 @@ TEST(LightSampling, QuadLightLanesSampleAndSpawnAsTheScalarCode) {
             ASSERT_EQ(std::memcmp(&shadow.direction, &direction, sizeof direction), 0) << "round " << round << " lane " << lane;
             EXPECT_EQ(std::bit_cast<uint32_t>(end), std::bit_cast<uint32_t>(distance * (1.0f - 1e-4f)));
             EXPECT_EQ(shadow.time, 0.25f);
+            // What scatter_at() adds through that ray, and whether it traces it at all.
+            ShadingPoint sp;
+            sp.p = ref[lane], sp.p_error = e[lane], sp.n = n[lane];
+            const Material& lm = c.materials[c.lights.light(expected.light).material];
+            Color f = scatter_value(surface, colour[lane], sp, expected.wi);
+            Color le = f != Color(0.0f) ? eval_emission(lm, c.textures[lm.texture].color, expected.front_face) : Color(0.0f);
+            const bool traced = le != Color(0.0f);
+            ASSERT_EQ(traced, ((lit >> lane) & 1) != 0) << "round " << round << " lane " << lane;
+            lit_count += traced;
+            unlit_valid += !traced;
+            if (!traced) continue;
+            float weight = power_heuristic(expected.pdf, scatter_pdf(surface, sp, expected.wi));
+            Color want = beta[lane] * f * le * (weight / expected.pdf), got_c = lanes.contribution_of(lane);
+            ASSERT_EQ(std::memcmp(&want, &got_c, sizeof want), 0) << "round " << round << " lane " << lane;
         }
+        EXPECT_EQ(lit & ~valid, 0);
     }
-    const int total = 400 * lane_width;
+    EXPECT_GT(lit_count, total_lanes / 10);
+    EXPECT_GT(unlit_valid, total_lanes / 10);  // black surfaces, lights from behind, points below the surface
+    const int total = total_lanes;
     EXPECT_GT(invalid, total / 20);  // the plane's and the corner's cases were met
     EXPECT_LT(invalid, total / 2);
     EXPECT_GT(fronts, total / 10);

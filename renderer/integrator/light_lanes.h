@@ -9,6 +9,8 @@
 #include "light/lights.h"
 #include "math/wide_sampling.h"
 
+#include <bit>
+
 namespace glint {
 
 struct alignas(lane_align) QuadLightLanes {
@@ -18,13 +20,23 @@ struct alignas(lane_align) QuadLightLanes {
     float qx[W], qy[W], qz[W], ux[W], uy[W], uz[W], vx[W], vy[W], vz[W], nx[W], ny[W], nz[W];
     float area[W], choice[W], u0[W], u1[W];
     uint32_t light[W];
+    // In, per lane: the light's emitted radiance (a solid colour) and whether both its sides emit (all
+    // bits set, else 0); the path's throughput and the surface's colour.
+    float emission[3][W], two_sided[W], throughput[3][W], albedo[3][W];
+    // Out, per lane: the radiance the light adds where its shadow ray is unblocked.
+    float contribution[3][W];
     // Out, per lane: the point on the light, the unit direction to it and its density (LightSample), and
     // the shadow ray's origin, unit direction and end (NeePath::scatter_at).
     float px[W], py[W], pz[W], wx[W], wy[W], wz[W], pdf[W];
     float ox[W], oy[W], oz[W], dx[W], dy[W], dz[W], t_max[W];
 
-    /// Lane `lane` samples the quad light `index` with probability `probability` and numbers `u`.
-    void set(int lane, const Light& l, uint32_t index, float probability, Vec2 u) {
+    /// Lane `lane` samples the quad light `index`, emitting `le` (from both sides if `both_sides`), with
+    /// probability `probability` and numbers `u`, for a path of throughput `beta` at a surface of colour
+    /// `colour`.
+    void set(int lane, const Light& l, uint32_t index, float probability, Vec2 u, Color le, bool both_sides, Color beta,
+             Color colour) {
+        for (int c = 0; c < 3; ++c) emission[c][lane] = le[c], throughput[c][lane] = beta[c], albedo[c][lane] = colour[c];
+        two_sided[lane] = std::bit_cast<float>(both_sides ? ~0u : 0u);
         qx[lane] = l.q.x, qy[lane] = l.q.y, qz[lane] = l.q.z;
         ux[lane] = l.u.x, uy[lane] = l.u.y, uz[lane] = l.u.z;
         vx[lane] = l.v.x, vy[lane] = l.v.y, vz[lane] = l.v.z;
@@ -34,9 +46,11 @@ struct alignas(lane_align) QuadLightLanes {
     }
 
     /// Every lane's sample seen from the shading point in the same lane of `at` (its point, error bound and
-    /// normal), and its shadow ray. Returns in bits the lanes whose sample is valid (sample() would return
-    /// true), and in `front` those whose direction arrives on the side the light's normal points to.
-    GLINT_HOT_INLINE int sample_and_spawn(const LambertianLanes& at, int* front) {
+    /// normal), its shadow ray and the radiance it adds. Returns in bits the lanes whose sample is valid
+    /// (sample() would return true), in `front` those whose direction arrives on the side the light's
+    /// normal points to, and in `lit` the valid ones that add radiance (add_light's le not 0: they trace
+    /// a shadow ray).
+    GLINT_HOT_INLINE int sample_and_spawn(const LambertianLanes& at, int* front, int* lit) {
         using F = LaneF;
         using V = V3<F>;
         using M = typename F::Mask;
@@ -55,7 +69,8 @@ struct alignas(lane_align) QuadLightLanes {
         // !(pdf > 0) || !isfinite(pdf) fails: a valid density is above 0 and below infinity (NaN is neither).
         const M valid = (distance > zero) & (cos_light > zero) & (density > zero) &
                         (density < F(std::numeric_limits<float>::infinity()));
-        *front = (dot(wi, n) < zero).bits();
+        const M front_side = dot(wi, n) < zero;
+        *front = front_side.bits();
         p.x.store(px), p.y.store(py), p.z.store(pz);
         wi.x.store(wx), wi.y.store(wy), wi.z.store(wz);
         density.store(pdf);
@@ -66,6 +81,26 @@ struct alignas(lane_align) QuadLightLanes {
         origin.x.store(ox), origin.y.store(oy), origin.z.store(oz);
         (to_light.x / length).store(dx), (to_light.y / length).store(dy), (to_light.z / length).store(dz);
         (length * F(1.0f - 1e-4f)).store(t_max);
+        // NeePath::add_light for a Lambertian surface: f = albedo * (max(0, dot(n, wi)) / pi), le where f is
+        // not 0 and the light emits towards wi, the power heuristic against the scatter's density (that same
+        // cos / pi), and throughput * f * le * (weight / pdf), each as the scalar code rounds it.
+        const F cos_pi = max_or_second(dot(V::load(at.nx, at.ny, at.nz), wi), zero) * F(inv_pi);
+        F f[3], le[3];
+        M f_nonzero = M::from_bits(0), le_nonzero = M::from_bits(0);
+        for (int c = 0; c < 3; ++c) {
+            f[c] = F::load(albedo[c]) * cos_pi;
+            f_nonzero = f_nonzero | ~(f[c] == zero);
+        }
+        const M emits = f_nonzero & (front_side | as_mask(F::load(two_sided)));
+        for (int c = 0; c < 3; ++c) {
+            le[c] = select(emits, F::load(emission[c]), zero);
+            le_nonzero = le_nonzero | ~(le[c] == zero);
+        }
+        const F a2 = density * density, b2 = cos_pi * cos_pi, sum = a2 + b2;
+        const F weight = select(sum > zero, a2 / sum, zero);
+        const F scale = weight / density;
+        for (int c = 0; c < 3; ++c) (((F::load(throughput[c]) * f[c]) * le[c]) * scale).store(contribution[c]);
+        *lit = (valid & le_nonzero).bits();
         return valid.bits();
     }
 
@@ -91,6 +126,7 @@ struct alignas(lane_align) QuadLightLanes {
         s.front_face = front_face;
         return s;
     }
+    Color contribution_of(int lane) const { return Color(contribution[0][lane], contribution[1][lane], contribution[2][lane]); }
     /// Lane `lane`'s shadow ray at shutter time `time`, and its end.
     Ray shadow(int lane, float time, float* end) const {
         Ray r;

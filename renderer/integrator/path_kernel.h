@@ -345,41 +345,47 @@ struct NeePath {
         if (++depth >= max_depth) done = true;
     }
 
-    /// scatter_at() for a lane of trace_stream_packet that RoomLanes shaded (a Lambertian surface of a solid
-    /// colour) in a scene whose lights are all quads, in three steps around two register-wide ones of the
-    /// caller's, drawing the same numbers in the same order. draw_light(): the light's numbers, into the
-    /// lane's row of `light_lanes`; true where a light is sampled (QuadLightLanes::sample_and_spawn then
-    /// samples its point and spawns the shadow ray).
-    GLINT_HOT_INLINE bool draw_light(const LightSet& lights, int max_depth, PathSampler& sampler, QuadLightLanes& light_lanes,
-                                     int lane) {
+    /// scatter_at() for a lane of trace_stream_packet that RoomLanes shaded (a Lambertian surface of the
+    /// solid colour `albedo`) in a scene whose lights are all quads of solid colours, in three steps around
+    /// two register-wide ones of the caller's, drawing the same numbers in the same order. draw_light():
+    /// the light's numbers, into the lane's row of `light_lanes` with what weighing its sample needs; true
+    /// where a light is sampled (QuadLightLanes::sample_and_spawn then samples its point, spawns the shadow
+    /// ray and weighs what it adds).
+    GLINT_HOT_INLINE bool draw_light(const CompiledScene& scene, int max_depth, PathSampler& sampler, Color albedo,
+                                     QuadLightLanes& light_lanes, int lane) {
         if (depth + 1 >= max_depth) return false;
         sampler.start_dimension(sample_dimension::at(depth, sample_dimension::light_choice));
         float u_choice = sampler.get1d();
         Vec2 u_point = sampler.get2d();
         uint32_t index = 0;
         float probability = 0.0f;
-        if (!lights.choose(u_choice, &index, &probability)) return false;
-        light_lanes.set(lane, lights.light(index), index, probability, u_point);
+        if (!scene.lights.choose(u_choice, &index, &probability)) return false;
+        const Light& light = scene.lights.light(index);
+        const Material& light_material = scene.materials[light.material];
+        light_lanes.set(lane, light, index, probability, u_point, scene.textures[light_material.texture].color,
+                        light_material.two_sided, throughput, albedo);
         return true;
     }
-    /// Then draw_scatter(): the light's term where `ls` is a valid sample (its shadow ray that of `light_lanes`),
-    /// the scatter's two numbers into the lane's row of `points` (which holds the shading point `sp`), and
-    /// the throughput's weight and roulette. True where the path goes on: LambertianLanes::scatter_and_spawn
-    /// then finds its direction and origin, and finish_lambertian() turns it.
-    GLINT_HOT_INLINE bool draw_scatter(const CompiledScene& scene, const TextureResources& resources, PathSampler& sampler,
-                                       const ShadingPoint& sp, uint32_t material_index, const LightSample* ls,
-                                       const QuadLightLanes& light_lanes, int lane, LambertianLanes& points,
-                                       DeferredShadow* shadow_out) {
-        const Material& material = scene.materials[material_index];
-        const Color value = scene.textures[material.texture].color;  // a solid colour (RoomLanes)
-        // The shadow ray stays in light_lanes, whence the caller copies it to its packet.
-        if (ls) add_light<true, false>(scene, resources, material, value, sp, *ls, sampler, shadow_out,
-                                       [&](float* end) { return light_lanes.shadow(lane, ray.time, end); });
+    /// Then draw_scatter(): where the light's sample adds radiance (`lit`), the shadow ray's key and count
+    /// and the radiance left in `shadow_out` (the ray stays in light_lanes, whence the caller copies it to
+    /// its packet); the scatter's two numbers into the lane's row of `points`; the throughput's weight and
+    /// roulette. True where the path goes on: LambertianLanes::scatter_and_spawn then finds its direction
+    /// and origin, and finish_lambertian() turns it.
+    GLINT_HOT_INLINE bool draw_scatter(PathSampler& sampler, Color albedo, bool lit, const QuadLightLanes& light_lanes,
+                                       int lane, LambertianLanes& points, DeferredShadow* shadow_out) {
+        static_assert((K & kernel_feature::media) == 0, "packets trace scenes without media");
+        if (lit) {
+            Ray shadow;  // its key is only stepped over without media
+            next_ray_key<K>(sampler, shadow);
+            ++rays;
+            shadow_out->contribution = light_lanes.contribution_of(lane);
+            shadow_out->pending = true;
+        }
         sampler.start_dimension(sample_dimension::at(depth, sample_dimension::scatter));
         const Vec2 u = sampler.get2d();  // sample_scatter's draw
         points.ux[lane] = u.x, points.uy[lane] = u.y;
         last_has_density = true;
-        return weigh(value, sampler);
+        return weigh(albedo, sampler);
     }
     /// Last, finish_lambertian() with the lane's direction and origin.
     GLINT_HOT_INLINE void finish_lambertian(const CompiledScene& scene, const ShadingPoint& sp, Vec3 direction, Vec3 origin,
@@ -395,9 +401,9 @@ struct NeePath {
 
     /// Next-event estimation's term for the light sample `ls` at `sp`, its shadow ray made by
     /// `make_shadow(&end)`: added to `radiance` where nothing blocks it, or with `packet` and `shadow_out`
-    /// left there for the caller to test (the ray and its end too unless `!store_ray`, where the caller
-    /// has them).
-    template <bool packet, bool store_ray = true, class MakeShadow>
+    /// left there for the caller to test. (QuadLightLanes::sample_and_spawn computes the same a register
+    /// at a time.)
+    template <bool packet, class MakeShadow>
     GLINT_HOT_INLINE void add_light(const CompiledScene& scene, const TextureResources& resources, const Material& material,
                                     Color value, const ShadingPoint& sp, const LightSample& ls, PathSampler& sampler,
                                     DeferredShadow* shadow_out, MakeShadow&& make_shadow) {
@@ -425,10 +431,8 @@ struct NeePath {
             // Unblocked, the transmittance is 1, and 1 * weight is weight: the sum below.
             float weight = power_heuristic(ls.pdf, scatter_pdf(material, sp, ls.wi));
             // Member by member: a copy of the whole from a temporary made the loads wait on narrower stores.
-            if constexpr (store_ray) {
-                shadow_out->ray = shadow;
-                shadow_out->t_max = shadow_t_max;
-            }
+            shadow_out->ray = shadow;
+            shadow_out->t_max = shadow_t_max;
             shadow_out->contribution = throughput * f * le * (weight / ls.pdf);
             shadow_out->pending = true;
         } else {
@@ -618,8 +622,18 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
     // The shading points of the hits RoomLanes shades, in its rows (the direction and spawn columns unused).
     const RoomLanes room = RoomLanes::of(scene);
     LambertianLanes points{};
-    // With only quad lights, the light samples of the lanes RoomLanes shades are taken in lanes too.
-    const bool quad_lights = scene.lights.all_quads();
+    // With only quad lights of solid colours, the light samples of the lanes RoomLanes shades are taken
+    // in lanes too.
+    bool quad_lights = scene.lights.all_quads();
+    for (size_t i = 0; i < scene.lights.size(); ++i) {
+        const Material& m = scene.materials[scene.lights.light(static_cast<uint32_t>(i)).material];
+        quad_lights = quad_lights && material_uses_texture(m) && scene.textures[m.texture].type == TextureType::solid;
+    }
+    // The colour of the surface a shaded lane's hit is on (RoomLanes: Lambertian, a solid colour).
+    auto albedo_of = [&](int lane) {
+        const Material& m = scene.materials[room.item_material[static_cast<int>(hits.item[lane])]];
+        return scene.textures[m.texture].color;
+    };
     QuadLightLanes light_lanes{};
     auto start = [&](int lane) {
         if (next == n) return false;
@@ -671,7 +685,7 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
                 if (quad_lights && ((shaded >> lane) & 1)) {
                     // Its light sample, scatter and spawn in lanes with the others' (below).
                     deferred |= 1 << lane;
-                    if (path_i.draw_light(scene.lights, max_depth, sampler[lane], light_lanes, lane)) sampled |= 1 << lane;
+                    if (path_i.draw_light(scene, max_depth, sampler[lane], albedo_of(lane), light_lanes, lane)) sampled |= 1 << lane;
                     continue;
                 }
                 if ((shaded >> lane) & 1) {
@@ -691,18 +705,14 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
             if (path_i.done) finish(lane);
         }
         if (deferred != 0) {
-            int light_front = 0;
-            const int valid = sampled ? light_lanes.sample_and_spawn(points, &light_front) & sampled : 0;
+            int light_front = 0, lit = 0;
+            if (sampled) light_lanes.sample_and_spawn(points, &light_front, &lit);
+            lit &= sampled;
             int turning = 0, lanes_shadowed = 0;
             for (int m = deferred; m != 0; m &= m - 1) {
                 const int lane = std::countr_zero(static_cast<unsigned>(m));
-                Path& path_i = path[lane];
-                const ShadingPoint sp = at_point(lane, front);
-                const LightSample ls = light_lanes.sample(lane, (light_front >> lane) & 1);
-                const bool goes_on = path_i.draw_scatter(scene, resources, sampler[lane], sp,
-                                                         room.item_material[static_cast<int>(hits.item[lane])],
-                                                         ((valid >> lane) & 1) ? &ls : nullptr, light_lanes, lane, points,
-                                                         &shadow[lane]);
+                const bool goes_on = path[lane].draw_scatter(sampler[lane], albedo_of(lane), (lit >> lane) & 1, light_lanes,
+                                                             lane, points, &shadow[lane]);
                 if (shadow[lane].pending) lanes_shadowed |= 1 << lane;
                 if (goes_on) turning |= 1 << lane;
                 else if (!shadow[lane].pending) finish(lane);
