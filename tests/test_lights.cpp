@@ -307,7 +307,7 @@ TEST(LightSampling, TransformedLightsAreWhereTheirInstanceIs) {
 // point, direction, density and side, the same shadow ray, and the same radiance where scatter_at() would
 // trace one (a black surface, or a light seen from behind its one emitting side, adds none). Lights of a
 // rotated two-sided box and a one-sided quad, chosen by power.
-TEST(LightSampling, QuadLightLanesSampleAndSpawnAsTheScalarCode) {
+TEST(LightSampling, QuadLightLanesSampleSpawnAndWeighAsTheScalarCode) {
     Scene s;
     uint32_t g = s.add_group("lamp");
     s.groups[g].objects.push_back({BoxShape{DVec3(0), DVec3(1, 2, 1)}, add_diffuse_light(s, Color(1.0f))});

@@ -336,8 +336,9 @@ struct NeePath {
             last_p = sp.p;
         }
         if (!weigh(s.attenuation, sampler)) return;
-        // The origin after the self-hit bookkeeping: computed first, as finish_lambertian() has it from its
-        // lanes, final with next-event estimation ran 1.2% slower (docs/bench, twenty-seventh session).
+        // The origin is computed after the self-hit bookkeeping: computed before it, as the argument of a
+        // helper shared with finish_lambertian(), it made final with next-event estimation 1.2% slower
+        // (docs/bench, twenty-seventh session).
         self_hits.on_leave(hit, scene.surface_kind(hit), sp, s.direction);
         start = start_medium_after<K>(hit);
         ray.origin = offset_ray_origin(sp.p, sp.p_error, sp.n, s.direction);
@@ -623,11 +624,11 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
     const RoomLanes room = RoomLanes::of(scene);
     LambertianLanes points{};
     // With only quad lights of solid colours, the light samples of the lanes RoomLanes shades are taken
-    // in lanes too.
-    bool quad_lights = scene.lights.all_quads();
+    // in lanes too (QuadLightLanes).
+    bool lights_in_lanes = scene.lights.all_quads();
     for (size_t i = 0; i < scene.lights.size(); ++i) {
         const Material& m = scene.materials[scene.lights.light(static_cast<uint32_t>(i)).material];
-        quad_lights = quad_lights && material_uses_texture(m) && scene.textures[m.texture].type == TextureType::solid;
+        lights_in_lanes = lights_in_lanes && material_uses_texture(m) && scene.textures[m.texture].type == TextureType::solid;
     }
     // The colour of the surface a shaded lane's hit is on (RoomLanes: Lambertian, a solid colour).
     auto albedo_of = [&](int lane) {
@@ -682,7 +683,7 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
             if (hit) path_i.hit = scene.packet_hit(hits, lane);
             if (path_i.end_segment(scene, hit)) {
                 shadow[lane].pending = false;
-                if (quad_lights && ((shaded >> lane) & 1)) {
+                if (lights_in_lanes && ((shaded >> lane) & 1)) {
                     // Its light sample, scatter and spawn in lanes with the others' (below).
                     deferred |= 1 << lane;
                     if (path_i.draw_light(scene, max_depth, sampler[lane], albedo_of(lane), light_lanes, lane)) sampled |= 1 << lane;

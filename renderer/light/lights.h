@@ -66,7 +66,7 @@ public:
     /// The light sample() chooses with `u_choice`, and the probability of that choice: false when there is
     /// none (no light, or only lights without power).
     bool choose(float u_choice, uint32_t* index, float* probability) const;
-    /// Whether every light is a quad (or a box's face): then sample() is QuadLightLanes's arithmetic.
+    /// Whether every light is a quad (or a box's face): then QuadLightLanes can sample them, a register at a time.
     bool all_quads() const { return m_all_quads; }
     /// The density per steradian, at `ref`, with which sample() chooses the point `p` (normal `n`) of light
     /// `light`, the choice of the light included: 0 for an emitter that is not sampled.
