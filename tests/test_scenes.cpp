@@ -300,8 +300,18 @@ TEST(Kernels, RoomLanesTraceEveryPathAsTheSinglePathKernelDoes) {
     uint32_t checkered = s.add_material({MaterialType::lambertian, s.add_texture({"checker", checker, "", 1, 0})});
     s.groups[0].objects[quads[0]].material = add_metal(s, Color(0.8f, 0.85f, 0.9f), 0.2f);  // the green wall
     s.groups[0].objects[quads[3]].material = add_lambertian(s, Color(0.0f));  // the floor, black
+    // The light, made a checkered one in the textured pass: next-event estimation's shaded lanes then take
+    // their light samples a path at a time (trace_stream_packet's lights_in_lanes is false).
+    uint32_t light_quad = ~0u;
+    for (uint32_t q : quads)
+        if (s.materials[s.groups[0].objects[q].material].params.type == MaterialType::diffuse_light) light_quad = q;
+    ASSERT_NE(light_quad, ~0u);
+    Texture lamp = checker;
+    lamp.even = Color(15.0f);
+    uint32_t checkered_light = s.add_material({MaterialType::diffuse_light, s.add_texture({"lamp", lamp, "", 1, 0})});
     for (bool textured : {false, true}) {
         if (textured) s.groups[0].objects[quads[4]].material = checkered;  // the ceiling
+        if (textured) s.groups[0].objects[light_quad].material = checkered_light;
         CompiledScene c = compile_ok(s);
         ASSERT_EQ(c.packet_ready(), simd_width >= 6);
         if (!c.packet_ready()) GTEST_SKIP() << "the room's six quads are one block only with eight lanes";
