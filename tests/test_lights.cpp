@@ -316,7 +316,7 @@ TEST(LightSampling, QuadLightLanesSampleSpawnAndWeighAsTheScalarCode) {
     s.add(QuadShape{DVec3(-2, 3, -1), Vec3(0.5, 0, 0), Vec3(0, 0.25, 2)}, add_diffuse_light(s, Color(9.0f), false));
     CompiledScene c = compile_ok(s);
     ASSERT_EQ(c.lights.size(), 7u);
-    ASSERT_TRUE(c.lights.all_quads());
+    ASSERT_TRUE(c.lights.all_solid_quads());
     Rng rng(5, 3);
     int invalid = 0, fronts = 0, lit_count = 0, unlit_valid = 0;
     Material surface{MaterialType::lambertian};

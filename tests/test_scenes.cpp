@@ -313,6 +313,7 @@ TEST(Kernels, RoomLanesTraceEveryPathAsTheSinglePathKernelDoes) {
         if (textured) s.groups[0].objects[quads[4]].material = checkered;  // the ceiling
         if (textured) s.groups[0].objects[light_quad].material = checkered_light;
         CompiledScene c = compile_ok(s);
+        EXPECT_EQ(c.lights.all_solid_quads(), !textured);  // the checkered light is sampled a path at a time
         ASSERT_EQ(c.packet_ready(), simd_width >= 6);
         if (!c.packet_ready()) GTEST_SKIP() << "the room's six quads are one block only with eight lanes";
         const RoomLanes tables = RoomLanes::of(c);

@@ -1,7 +1,8 @@
 #pragma once
 // Next-event estimation's light sample and shadow ray, a register of paths at a time, for scenes whose
-// lights are all quads (LightSet::all_quads): each lane computes what LightSet::sample() does for a quad
-// and the shadow ray NeePath::scatter_at() spawns towards the point, the same operations in the same order
+// lights are all quads of solid colours (LightSet::all_solid_quads): each lane computes what
+// LightSet::sample() does for a quad, the shadow ray NeePath::scatter_at() spawns towards the point and
+// the radiance NeePath::add_light() weighs for it, the same operations in the same order
 // (-ffp-contract=off), so the same bits. A lane's square roots and divisions, one chain per path when they
 // were taken a path at a time, are then one instruction for the register.
 
@@ -115,6 +116,8 @@ struct alignas(lane_align) QuadLightLanes {
     }
 
     /// Lane `lane`'s sample as LightSample (its distance, which next-event estimation does not read, left 0).
+    /// The loop reads only the shadow rays, the radiance and the bits; this and shadow() let the tests
+    /// compare each step with the scalar code.
     LightSample sample(int lane, bool front_face) const {
         LightSample s;
         s.p = Vec3(px[lane], py[lane], pz[lane]);

@@ -625,11 +625,7 @@ void trace_stream_packet(const CompiledScene& scene, const SampleStream& stream,
     LambertianLanes points{};
     // With only quad lights of solid colours, the light samples of the lanes RoomLanes shades are taken
     // in lanes too (QuadLightLanes).
-    bool lights_in_lanes = scene.lights.all_quads();
-    for (size_t i = 0; i < scene.lights.size(); ++i) {
-        const Material& m = scene.materials[scene.lights.light(static_cast<uint32_t>(i)).material];
-        lights_in_lanes = lights_in_lanes && material_uses_texture(m) && scene.textures[m.texture].type == TextureType::solid;
-    }
+    const bool lights_in_lanes = scene.lights.all_solid_quads();
     // The colour of the surface a shaded lane's hit is on (RoomLanes: Lambertian, a solid colour).
     auto albedo_of = [&](int lane) {
         const Material& m = scene.materials[room.item_material[static_cast<int>(hits.item[lane])]];

@@ -124,7 +124,11 @@ LightSet LightSet::build(const CompiledScene& scene) {
         set.m_cdf[i + 1] = set.m_cdf[i] + l.power;
     }
     set.m_total_power = set.m_cdf.back();
-    for (const Light& l : set.m_lights) set.m_all_quads = set.m_all_quads && l.shape == LightShape::quad;
+    for (const Light& l : set.m_lights) {
+        const Material& m = scene.materials[l.material];
+        const bool solid = material_uses_texture(m) && scene.textures[m.texture].type == TextureType::solid;
+        set.m_all_solid_quads = set.m_all_solid_quads && l.shape == LightShape::quad && solid;
+    }
     return set;
 }
 

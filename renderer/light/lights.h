@@ -66,8 +66,9 @@ public:
     /// The light sample() chooses with `u_choice`, and the probability of that choice: false when there is
     /// none (no light, or only lights without power).
     bool choose(float u_choice, uint32_t* index, float* probability) const;
-    /// Whether every light is a quad (or a box's face): then QuadLightLanes can sample them, a register at a time.
-    bool all_quads() const { return m_all_quads; }
+    /// Whether every light is a quad (or a box's face) of a solid colour: then QuadLightLanes can sample
+    /// them and weigh what they add, a register at a time (trace_stream_packet).
+    bool all_solid_quads() const { return m_all_solid_quads; }
     /// The density per steradian, at `ref`, with which sample() chooses the point `p` (normal `n`) of light
     /// `light`, the choice of the light included: 0 for an emitter that is not sampled.
     float pdf(uint32_t light, Vec3 ref, Vec3 p, Vec3 n, float time) const;
@@ -79,7 +80,7 @@ private:
     std::vector<Light> m_lights;
     std::vector<float> m_cdf;  ///< cumulative power, m_cdf[i] = sum of powers of lights below i
     float m_total_power = 0.0f;
-    bool m_all_quads = true;
+    bool m_all_solid_quads = true;
     /// Per instance, its first light (none when its group emits nothing); per BLAS, per primitive, the
     /// offset of its lights within its instance's (none for a primitive that emits nothing). A box has six
     /// lights, one per face, at offset + face.
